@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.18)
+project(fgrasp VERSION 0.1.0 LANGUAGES CXX)
+
+option(BUILD_PYTHON_BINDINGS "Build the fgrasp._core Python module" ON)
+option(BUILD_TESTS "Build the C++ unit tests (ctest)" OFF)
+option(BUILD_BENCHMARKS "Build the fgrasp_bench binary" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(Eigen3 3.3 CONFIG QUIET)
+if(NOT Eigen3_FOUND)
+  message(FATAL_ERROR "fgrasp needs Eigen 3 (Debian: apt-get install libeigen3-dev)")
+endif()
+find_package(Qhull CONFIG QUIET)
+if(NOT TARGET Qhull::qhull_r)
+  message(FATAL_ERROR "fgrasp needs the reentrant qhull library libqhull_r (Debian: apt-get install libqhull-dev)")
+endif()
+find_package(OpenMP COMPONENTS CXX)
+if(NOT OpenMP_CXX_FOUND)
+  message(WARNING "OpenMP not found: batches will run on one thread")
+endif()
+
+add_library(fgrasp_core STATIC
+  cpp/src/cone.cpp
+  cpp/src/grasp.cpp
+  cpp/src/quality_qhull.cpp
+  cpp/src/batch.cpp
+)
+target_include_directories(fgrasp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
+target_link_libraries(fgrasp_core
+  PUBLIC Eigen3::Eigen $<TARGET_NAME_IF_EXISTS:OpenMP::OpenMP_CXX>
+  PRIVATE Qhull::qhull_r)
+target_compile_options(fgrasp_core PRIVATE
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter>)
+
+if(BUILD_PYTHON_BINDINGS)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(_core MODULE
+    cpp/bindings/module.cpp
+    cpp/bindings/quality.cpp
+  )
+  target_link_libraries(_core PRIVATE fgrasp_core)
+  install(TARGETS _core LIBRARY DESTINATION fgrasp COMPONENT python)
+endif()
+
+if(BUILD_BENCHMARKS)
+  add_executable(fgrasp_bench bench/fgrasp_bench.cpp)
+  target_link_libraries(fgrasp_bench PRIVATE fgrasp_core)
+endif()
+
+if(BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()

@@ -1,0 +1,71 @@
+#pragma once
+// Conversions shared by the binding files: numpy arrays in, GraspBatchView out, nothing else.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "fgrasp/batch.hpp"
+
+namespace fgrasp::bindings {
+
+namespace py = pybind11;
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+inline std::string shape_of(const py::array& a) {
+  std::ostringstream s;
+  s << "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) s << (i ? ", " : "") << a.shape(i);
+  s << (a.ndim() == 1 ? ",)" : ")");
+  return s.str();
+}
+
+/// Batch arrays (N, m, 3) for contacts, normals and tangents, centers (N, 3) or (1, 3).
+struct BatchArrays {
+  Array contacts, normals;
+  std::optional<Array> tangents, centers;
+
+  GraspBatchView view() const {
+    GraspBatchView v;
+    v.count = contacts.shape(0);
+    v.contacts_per_grasp = contacts.shape(1);
+    v.contacts = contacts.data();
+    v.normals = normals.data();
+    v.tangents = tangents ? tangents->data() : nullptr;
+    v.centers = centers ? centers->data() : nullptr;
+    v.shared_center = centers && centers->shape(0) == 1;
+    return v;
+  }
+};
+
+inline BatchArrays batch_arrays(const Array& contacts, const Array& normals,
+                                const std::optional<Array>& centers,
+                                const std::optional<Array>& tangents) {
+  auto need3 = [](const Array& a, const char* name) {
+    if (a.ndim() != 3 || a.shape(2) != 3)
+      throw std::invalid_argument(std::string(name) + ": expected shape (N, m, 3), got " +
+                                  shape_of(a));
+  };
+  need3(contacts, "contacts");
+  need3(normals, "normals");
+  if (normals.shape(0) != contacts.shape(0) || normals.shape(1) != contacts.shape(1))
+    throw std::invalid_argument("normals: shape " + shape_of(normals) +
+                                " does not match contacts " + shape_of(contacts));
+  if (tangents) {
+    need3(*tangents, "tangents");
+    if (tangents->shape(0) != contacts.shape(0) || tangents->shape(1) != contacts.shape(1))
+      throw std::invalid_argument("tangents: shape " + shape_of(*tangents) +
+                                  " does not match contacts " + shape_of(contacts));
+  }
+  if (centers && (centers->ndim() != 2 || centers->shape(1) != 3 ||
+                  (centers->shape(0) != 1 && centers->shape(0) != contacts.shape(0))))
+    throw std::invalid_argument("center: expected shape (3,) or (N, 3) with N = " +
+                                std::to_string(contacts.shape(0)) + ", got " +
+                                shape_of(*centers));
+  return {contacts, normals, tangents, centers};
+}
+
+}  // namespace fgrasp::bindings

@@ -1,0 +1,11 @@
+// The compiled module fgrasp._core: one define_*() per concept; the Python package wraps it.
+#include <pybind11/pybind11.h>
+
+namespace py = pybind11;
+
+void define_quality(py::module_& m);
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "fgrasp compiled core: wrench points and the L1 grasp quality (use the fgrasp package)";
+  define_quality(m);
+}

@@ -1,0 +1,70 @@
+#include <pybind11/stl.h>
+
+#include "common.hpp"
+#include "fgrasp/batch.hpp"
+#include "fgrasp/tolerance.hpp"
+
+namespace py = pybind11;
+using namespace fgrasp;
+using fgrasp::bindings::Array;
+
+namespace {
+
+// Polls for Ctrl-C between chunks of a batch that runs without the GIL.
+bool python_interrupted(Index) {
+  py::gil_scoped_acquire gil;
+  return PyErr_CheckSignals() != 0;
+}
+
+py::array_t<double> quality_batch_py(const Array& contacts, const Array& normals,
+                                     const std::vector<double>& mus,
+                                     const std::optional<Array>& centers,
+                                     const std::optional<Array>& tangents, int edges,
+                                     double torque_scale, bool signed_quality, int threads) {
+  const auto arrays = bindings::batch_arrays(contacts, normals, centers, tangents);
+  const GraspBatchView view = arrays.view();
+  BatchOptions options;
+  options.wrench.edges = edges;
+  options.wrench.torque_scale = torque_scale;
+  options.threads = threads;
+  MatrixRM out;
+  bool finished = false;
+  {
+    py::gil_scoped_release nogil;
+    finished = quality_batch(view, mus, options, signed_quality, out, python_interrupted);
+  }
+  if (!finished) throw py::error_already_set();
+  py::array_t<double> result({out.rows(), out.cols()});
+  std::copy(out.data(), out.data() + out.size(), result.mutable_data());
+  return result;
+}
+
+py::array_t<double> wrenches_py(const Array& contacts, const Array& normals, double mu,
+                                const std::optional<Array>& centers,
+                                const std::optional<Array>& tangents, int edges,
+                                double torque_scale) {
+  const auto arrays = bindings::batch_arrays(contacts, normals, centers, tangents);
+  const GraspBatchView view = arrays.view();
+  WrenchOptions options{edges, torque_scale};
+  validate(view, {mu}, options);
+  py::array_t<double> result({view.count * view.contacts_per_grasp * edges, Index{6}});
+  for (Index g = 0; g < view.count; ++g) {
+    const Wrenches w = wrench_points(view, g, mu, options);
+    std::copy(w.data(), w.data() + w.size(), result.mutable_data() + g * w.size());
+  }
+  return result;
+}
+
+}  // namespace
+
+void define_quality(py::module_& m) {
+  m.attr("QUALITY_REL_TOL") = kQualityRelTol;
+  m.def("quality_batch", &quality_batch_py, py::arg("contacts"), py::arg("normals"),
+        py::arg("mus"), py::arg("centers"), py::arg("tangents"), py::arg("edges"),
+        py::arg("torque_scale"), py::arg("signed_quality"), py::arg("threads"),
+        "Q (or signed Q^) of N grasps (N, m, 3) at K friction values: (N, K). "
+        "Validated in C++; runs without the GIL and stops on Ctrl-C.");
+  m.def("wrenches", &wrenches_py, py::arg("contacts"), py::arg("normals"), py::arg("mu"),
+        py::arg("centers"), py::arg("tangents"), py::arg("edges"), py::arg("torque_scale"),
+        "Wrench points of N grasps stacked: (N * m * edges, 6).");
+}

@@ -1,0 +1,48 @@
+#pragma once
+// Batch evaluation of N grasps x K friction values, in parallel with OpenMP.
+#include <functional>
+#include <vector>
+
+#include "fgrasp/grasp.hpp"
+#include "fgrasp/quality.hpp"
+
+namespace fgrasp {
+
+/// N grasps with m contacts each, as non-owning row-major arrays (numpy's layout).
+struct GraspBatchView {
+  const double* contacts = nullptr;  ///< (N, m, 3)
+  const double* normals = nullptr;   ///< (N, m, 3)
+  const double* tangents = nullptr;  ///< (N, m, 3) or null for default_tangent
+  const double* centers = nullptr;   ///< (N, 3), (1, 3) shared by all, or null for the origin
+  bool shared_center = false;        ///< centers holds one row for every grasp
+  Index count = 0;                   ///< N
+  Index contacts_per_grasp = 0;      ///< m
+};
+
+struct BatchOptions {
+  WrenchOptions wrench;
+  int threads = 0;  ///< OpenMP threads; <= 0: OpenMP's default
+  Index chunk = 2048;  ///< grasps between two calls of the interrupt poll
+};
+
+/// Called from the calling thread between chunks with the number of grasps done so far; return
+/// true to stop (the batch then returns false and the output is partial).
+using InterruptPoll = std::function<bool(Index done)>;
+
+/// Checks every grasp of the batch (finite values, non-zero normals, tangents not parallel).
+/// @throws std::invalid_argument naming the argument and the first offending grasp and contact.
+void validate(const GraspBatchView& batch, const std::vector<double>& mus,
+              const WrenchOptions& options);
+
+/// Q (or Q^ with `signed_quality`) of every grasp at every friction value into `out` (N x K,
+/// resized). Each slot is computed independently, so the result is bit-identical for any thread
+/// count. Validates first (see validate). Returns false if `poll` asked to stop.
+bool quality_batch(const GraspBatchView& batch, const std::vector<double>& mus,
+                   const BatchOptions& options, bool signed_quality, MatrixRM& out,
+                   const InterruptPoll& poll = {});
+
+/// Wrench points of grasp g of a batch at friction mu ((m * edges) x 6).
+Wrenches wrench_points(const GraspBatchView& batch, Index g, double mu,
+                       const WrenchOptions& options);
+
+}  // namespace fgrasp

@@ -1,0 +1,44 @@
+#pragma once
+// A grasp g = (c_1..c_m, n_1..n_m, z) and the wrench points of its linearised cones.
+#include <optional>
+
+#include "fgrasp/types.hpp"
+
+namespace fgrasp {
+
+/// A grasp: m contacts with inward normals (need not be unit; zero is an error), optional first
+/// tangent directions for the cone edges, and the centre of mass z (paper Sec. II-A).
+struct Grasp {
+  Points3 contacts;                 ///< (m, 3) contact points c_i
+  Points3 normals;                  ///< (m, 3) inward normals n_i (normalised on use)
+  std::optional<Points3> tangents;  ///< (m, 3) first cone-edge directions; default_tangent if empty
+  Vec3 center = Vec3::Zero();       ///< centre of mass z
+};
+
+/// How wrench points are built from a grasp.
+struct WrenchOptions {
+  int edges = 8;              ///< cone edges l per contact, l >= 3
+  double torque_scale = 1.0;  ///< torque multiplier (GraspIt: 1 / max radius); the paper uses 1
+};
+
+/// The wrench points w_ij = (f_ij, torque_scale * (c_i - z) x f_ij), (m * edges, 6), contact-major
+/// (rows i*l .. i*l + l - 1 belong to contact i). Paper Sec. II-A.
+/// @throws std::invalid_argument on bad shapes, non-finite values, mu < 0, edges < 3, a zero
+///         normal or a tangent parallel to its normal (messages name the argument).
+Wrenches wrench_points(const Grasp& grasp, double mu, const WrenchOptions& options = {});
+
+/// Checks a grasp's shapes and values; the message names the offending argument.
+/// @throws std::invalid_argument
+void validate(const Grasp& grasp);
+void validate(const WrenchOptions& options);
+void validate_mu(double mu);
+
+namespace detail {
+/// Writes the wrenches of one grasp given as raw row-major arrays (m x 3 each; tangents may be
+/// null) into `out` ((m * edges) x 6, row-major). Inputs are assumed validated.
+void fill_wrenches(const double* contacts, const double* normals, const double* tangents,
+                   const Vec3& center, Index m, double mu, const WrenchOptions& options,
+                   double* out);
+}  // namespace detail
+
+}  // namespace fgrasp

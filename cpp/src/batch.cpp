@@ -1,0 +1,115 @@
+#include "fgrasp/batch.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <sstream>
+#include <stdexcept>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "fgrasp/cone.hpp"
+
+namespace fgrasp {
+
+namespace {
+const double* center_of(const GraspBatchView& b, Index g) {
+  if (!b.centers) return nullptr;
+  return b.shared_center ? b.centers : b.centers + 3 * g;
+}
+
+Vec3 center_vec(const GraspBatchView& b, Index g) {
+  const double* c = center_of(b, g);
+  return c ? Vec3(c[0], c[1], c[2]) : Vec3::Zero();
+}
+
+[[noreturn]] void fail_at(const char* arg, Index g, Index i, const char* what) {
+  std::ostringstream s;
+  s << arg << ": grasp " << g << ", contact " << i << " " << what;
+  throw std::invalid_argument(s.str());
+}
+}  // namespace
+
+void validate(const GraspBatchView& b, const std::vector<double>& mus,
+              const WrenchOptions& options) {
+  validate(options);
+  for (double mu : mus) validate_mu(mu);
+  if (b.count < 0) throw std::invalid_argument("contacts: negative batch size");
+  if (b.count > 0 && b.contacts_per_grasp < 1)
+    throw std::invalid_argument("contacts: a grasp needs at least one contact");
+  const Index m = b.contacts_per_grasp;
+  for (Index g = 0; g < b.count; ++g) {
+    for (Index i = 0; i < m; ++i) {
+      const double* c = b.contacts + 3 * (g * m + i);
+      const double* n = b.normals + 3 * (g * m + i);
+      if (!(std::isfinite(c[0]) && std::isfinite(c[1]) && std::isfinite(c[2])))
+        fail_at("contacts", g, i, "contains NaN or inf");
+      const Eigen::Map<const Vec3> nv(n);
+      if (!nv.allFinite()) fail_at("normals", g, i, "contains NaN or inf");
+      if (nv.norm() == 0.0) fail_at("normals", g, i, "is a zero normal");
+      if (b.tangents) {
+        const Eigen::Map<const Vec3> t(b.tangents + 3 * (g * m + i));
+        if (!t.allFinite()) fail_at("tangents", g, i, "contains NaN or inf");
+        const Vec3 u = nv.normalized();
+        if (!((t - t.dot(u) * u).norm() > 1e-9 * t.norm()))
+          fail_at("tangents", g, i, "is zero or parallel to its normal");
+      }
+    }
+    if (!(b.shared_center && g > 0)) {
+      const double* z = center_of(b, g);
+      if (z && !(std::isfinite(z[0]) && std::isfinite(z[1]) && std::isfinite(z[2]))) {
+        std::ostringstream s;
+        s << "center: grasp " << g << " contains NaN or inf";
+        throw std::invalid_argument(s.str());
+      }
+    }
+  }
+}
+
+Wrenches wrench_points(const GraspBatchView& b, Index g, double mu,
+                       const WrenchOptions& options) {
+  const Index m = b.contacts_per_grasp;
+  Wrenches w(m * options.edges, 6);
+  detail::fill_wrenches(b.contacts + 3 * g * m, b.normals + 3 * g * m,
+                        b.tangents ? b.tangents + 3 * g * m : nullptr, center_vec(b, g), m, mu,
+                        options, w.data());
+  return w;
+}
+
+bool quality_batch(const GraspBatchView& b, const std::vector<double>& mus,
+                   const BatchOptions& options, bool signed_quality, MatrixRM& out,
+                   const InterruptPoll& poll) {
+  validate(b, mus, options.wrench);
+  const Index n = b.count;
+  const Index k = static_cast<Index>(mus.size());
+  out.setZero(n, k);
+  if (n == 0 || k == 0) return true;
+#ifdef _OPENMP
+  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+#endif
+  const Index chunk = std::max<Index>(1, options.chunk);
+  for (Index begin = 0; begin < n; begin += chunk) {
+    const Index end = std::min(n, begin + chunk);
+    std::exception_ptr error;
+    // Every (grasp, mu) slot is independent, so the schedule cannot change any result.
+#pragma omp parallel for schedule(dynamic, 8) num_threads(threads)
+    for (Index g = begin; g < end; ++g) {
+      try {
+        for (Index j = 0; j < k; ++j) {
+          const QualityResult r = quality_qhull(wrench_points(b, g, mus[j], options.wrench));
+          out(g, j) = signed_quality ? r.signed_quality : r.quality;
+        }
+      } catch (...) {
+#pragma omp critical(fgrasp_batch_error)
+        if (!error) error = std::current_exception();
+      }
+    }
+    if (error) std::rethrow_exception(error);
+    if (poll && poll(end)) return false;
+  }
+  return true;
+}
+
+}  // namespace fgrasp

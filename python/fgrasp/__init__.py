@@ -1,0 +1,12 @@
+"""fgrasp: grasp quality under uncertain friction.
+
+Implements "Friction Coefficients and Grasp Synthesis" (Hang, Pokorny, Kragic, IROS 2013):
+the L1 grasp quality ``Q_mu`` and its signed form, computed by a C++ core (Eigen, libqhull_r,
+OpenMP) and exposed over numpy arrays.
+"""
+
+from fgrasp.quality import force_closure, quality, wrenches
+from fgrasp.tolerances import QUALITY_REL_TOL
+
+__all__ = ["wrenches", "quality", "force_closure", "QUALITY_REL_TOL"]
+__version__ = "0.1.0"

@@ -1,0 +1,1 @@
+"""Figures of the paper. Each module imports matplotlib lazily, inside its functions."""

@@ -1,0 +1,137 @@
+"""Wrench points and the L1 grasp quality Q_mu of Ferrari and Canny (paper Sec. II-A, III-C)."""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from fgrasp import _core
+from fgrasp._args import edges_value, grasp_args, mu_values, positive_float, threads_value
+
+__all__ = ["wrenches", "quality", "force_closure"]
+
+
+def wrenches(
+    contacts: npt.ArrayLike,
+    normals: npt.ArrayLike,
+    mu: float,
+    *,
+    edges: int = 8,
+    center: npt.ArrayLike | None = None,
+    torque_scale: float = 1.0,
+    tangents: npt.ArrayLike | None = None,
+) -> np.ndarray:
+    """Wrench points ``w_ij = (f_ij, torque_scale * (c_i - z) x f_ij)`` of one grasp.
+
+    Parameters
+    ----------
+    contacts : (m, 3) float
+        Contact points ``c_i``.
+    normals : (m, 3) float
+        Inward normals ``n_i``; normalised here, a zero normal is an error.
+    mu : float
+        Friction coefficient, ``>= 0``.
+    edges : int
+        Edges ``l >= 3`` of the linearised cone: ``f_ij = n_i + mu (cos(2 pi j/l) t1_i +
+        sin(2 pi j/l) t2_i)``, ``j = 0..l-1``, so ``<f_ij, n_i> = 1``.
+    center : (3,) float, optional
+        Centre of mass ``z``; default the origin.
+    torque_scale : float
+        Multiplies the torques (GraspIt divides them by the object's radius); default 1.
+    tangents : (m, 3) float, optional
+        First edge direction per contact, projected onto the tangent plane. Default: the
+        coordinate axis with the smallest ``|n_k|`` projected onto the tangent plane.
+
+    Returns
+    -------
+    (m * edges, 6) float
+        Contact-major: rows ``i*l .. i*l+l-1`` belong to contact ``i``.
+    """
+    g = grasp_args(contacts, normals, center, tangents)
+    if not g.single:
+        raise ValueError(f"contacts: wrenches() takes one grasp (m, 3), got {g.contacts.shape}")
+    mus, scalar = mu_values(mu)
+    if not scalar:
+        raise ValueError("mu: wrenches() takes one friction value")
+    return _core.wrenches(g.contacts, g.normals, float(mus[0]), g.center, g.tangents,
+                          edges_value(edges), positive_float(torque_scale, "torque_scale"))
+
+
+def quality(
+    contacts: npt.ArrayLike,
+    normals: npt.ArrayLike,
+    mu: float | npt.ArrayLike,
+    *,
+    edges: int = 8,
+    center: npt.ArrayLike | None = None,
+    torque_scale: float = 1.0,
+    tangents: npt.ArrayLike | None = None,
+    signed: bool = False,
+    threads: int | None = None,
+) -> float | np.ndarray:
+    """L1 grasp quality ``Q_mu = max(0, min_j lambda_j)`` over the facets of ``conv{w_ij}``.
+
+    With ``signed=True`` returns ``Q^_mu = min_j lambda_j`` (paper Sec. III-C), negative when the
+    origin lies outside the hull, which is what gradient ascent on low-friction grasps needs.
+
+    Tolerance: ``|Q^| <= QUALITY_REL_TOL * max(1, max |w_ij|)`` is snapped to 0 (facets through
+    the origin), and ``Q > 0`` exactly when the grasp is force-closed. A wrench set that spans
+    less than R^6 (one or two contacts, repeated contacts) has ``Q = 0`` and
+    ``Q^ = -dist(0, aff W)``.
+
+    Parameters
+    ----------
+    contacts, normals : (m, 3) or (N, m, 3) float
+        One grasp or a batch of N grasps with m contacts each; normals point inward.
+    mu : float or (K,) float
+        Friction coefficient(s), ``>= 0``.
+    edges, center, torque_scale, tangents
+        As in `wrenches`; ``center`` may be ``(3,)`` for all grasps or ``(N, 3)``; ``tangents``
+        has the shape of ``normals``.
+    signed : bool
+        Return ``Q^`` instead of ``Q``.
+    threads : int, optional
+        OpenMP threads for a batch (default: all cores). Results do not depend on it.
+
+    Returns
+    -------
+    float, (N,), (K,) or (N, K) float
+        A float for one grasp and one ``mu``; the batch and friction axes otherwise.
+
+    Raises
+    ------
+    ValueError
+        On wrong shapes, NaN or inf, ``mu < 0``, ``edges < 3``, a zero normal or a tangent
+        parallel to its normal; the message names the argument.
+    KeyboardInterrupt
+        Long batches run without the GIL and stop on Ctrl-C.
+    """
+    g = grasp_args(contacts, normals, center, tangents)
+    mus, scalar_mu = mu_values(mu)
+    q = _core.quality_batch(g.contacts, g.normals, mus.tolist(), g.center, g.tangents,
+                            edges_value(edges), positive_float(torque_scale, "torque_scale"),
+                            bool(signed), threads_value(threads))
+    if g.single:
+        q = q[0]
+        return float(q[0]) if scalar_mu else q
+    return q[:, 0] if scalar_mu else q
+
+
+def force_closure(
+    contacts: npt.ArrayLike,
+    normals: npt.ArrayLike,
+    mu: float | npt.ArrayLike,
+    *,
+    edges: int = 8,
+    center: npt.ArrayLike | None = None,
+    torque_scale: float = 1.0,
+    tangents: npt.ArrayLike | None = None,
+    threads: int | None = None,
+) -> bool | np.ndarray:
+    """Whether each grasp is force-closed: ``Q_mu`` above the tolerance band.
+
+    Takes the arguments of `quality` (without ``signed``) and returns booleans of the same shape.
+    """
+    q = quality(contacts, normals, mu, edges=edges, center=center, torque_scale=torque_scale,
+                tangents=tangents, threads=threads)
+    return bool(q > 0) if isinstance(q, float) else q > 0

@@ -1,0 +1,28 @@
+find_package(Catch2 2 CONFIG QUIET)
+if(NOT Catch2_FOUND)
+  message(FATAL_ERROR "The C++ tests need Catch2 (Debian: apt-get install catch2)")
+endif()
+find_package(CGAL CONFIG QUIET)
+if(NOT CGAL_FOUND)
+  message(FATAL_ERROR "The C++ tests need CGAL as an exact oracle (Debian: apt-get install libcgal-dev)")
+endif()
+include(Catch)
+
+add_executable(fgrasp_tests
+  main.cpp
+  test_cone.cpp
+  test_quality.cpp
+  test_exact_oracle.cpp
+  test_batch.cpp
+)
+target_link_libraries(fgrasp_tests PRIVATE fgrasp_core Catch2::Catch2 CGAL::CGAL)
+# Convex_hull_d is deprecated in favour of Triangulation, but it is the exact d-D hull we need.
+target_compile_definitions(fgrasp_tests PRIVATE CGAL_NO_DEPRECATION_WARNINGS)
+catch_discover_tests(fgrasp_tests)
+
+# pytest runs under ctest too, so one `ctest` runs every test (artivis/manif does the same).
+find_package(Python 3.9 COMPONENTS Interpreter)
+if(Python_FOUND AND FGRASP_PYTEST)
+  add_test(NAME pytest COMMAND ${Python_EXECUTABLE} -m pytest -q ${PROJECT_SOURCE_DIR}/tests/python
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()

@@ -1,0 +1,77 @@
+#include <catch2/catch.hpp>
+#include <random>
+
+#include "fgrasp/batch.hpp"
+#include "helpers.hpp"
+
+using namespace fgrasp;
+
+namespace {
+struct Batch {
+  std::vector<double> contacts, normals;
+  GraspBatchView view(Index m) const {
+    GraspBatchView v;
+    v.contacts = contacts.data();
+    v.normals = normals.data();
+    v.count = static_cast<Index>(contacts.size()) / (3 * m);
+    v.contacts_per_grasp = m;
+    return v;
+  }
+};
+
+Batch random_batch(int n, int m, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  Batch b;
+  for (int g = 0; g < n; ++g) {
+    const Grasp grasp = test::random_grasp(rng, m);
+    b.contacts.insert(b.contacts.end(), grasp.contacts.data(), grasp.contacts.data() + 3 * m);
+    b.normals.insert(b.normals.end(), grasp.normals.data(), grasp.normals.data() + 3 * m);
+  }
+  return b;
+}
+}  // namespace
+
+TEST_CASE("batch results are bit-identical for 1 and 2 threads and match single evaluation") {
+  const Batch b = random_batch(300, 3, 31);
+  const std::vector<double> mus = {0.3, 0.6, 1.0};
+  MatrixRM one, two;
+  BatchOptions o;
+  o.threads = 1;
+  o.chunk = 37;
+  REQUIRE(quality_batch(b.view(3), mus, o, true, one));
+  o.threads = 2;
+  REQUIRE(quality_batch(b.view(3), mus, o, true, two));
+  REQUIRE(one == two);
+  for (Index g = 0; g < 300; g += 29)
+    for (size_t j = 0; j < mus.size(); ++j)
+      REQUIRE(one(g, j) == quality_qhull(wrench_points(b.view(3), g, mus[j], {})).signed_quality);
+}
+
+TEST_CASE("the interrupt poll stops a batch between chunks") {
+  const Batch b = random_batch(100, 3, 32);
+  MatrixRM out;
+  BatchOptions o;
+  o.chunk = 10;
+  Index polled_at = -1;
+  const bool finished = quality_batch(b.view(3), {0.5}, o, false, out, [&](Index done) {
+    polled_at = done;
+    return done >= 30;
+  });
+  REQUIRE_FALSE(finished);
+  REQUIRE(polled_at == 30);
+}
+
+TEST_CASE("an empty batch gives an empty result; a bad grasp names itself") {
+  MatrixRM out;
+  GraspBatchView empty;
+  REQUIRE(quality_batch(empty, {0.5}, {}, false, out));
+  REQUIRE(out.rows() == 0);
+  Batch b = random_batch(5, 3, 33);
+  b.normals[3 * (3 * 4 + 1) + 0] = b.normals[3 * (3 * 4 + 1) + 1] = b.normals[3 * (3 * 4 + 1) + 2] = 0;
+  try {
+    quality_batch(b.view(3), {0.5}, {}, false, out);
+    FAIL("no exception");
+  } catch (const std::invalid_argument& e) {
+    REQUIRE_THAT(e.what(), Catch::Contains("normals: grasp 4, contact 1"));
+  }
+}

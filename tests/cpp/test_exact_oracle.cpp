@@ -1,0 +1,125 @@
+// CGAL's d-dimensional hull over exact rationals as the oracle for force closure and Q^.
+// Wrench sets are built from integer contacts, axis normals and 4-edge cones with dyadic mu, so
+// every coordinate is exact in doubles and the degenerate cases (facets through the origin,
+// coplanar contacts, flat sets) are exactly degenerate, as in real data before rounding.
+#include <catch2/catch.hpp>
+#include <CGAL/Cartesian_d.h>
+#include <CGAL/Convex_hull_d.h>
+#include <CGAL/Gmpq.h>
+
+#include <random>
+#include <vector>
+
+#include "fgrasp/quality.hpp"
+
+using namespace fgrasp;
+
+namespace {
+using Kernel = CGAL::Cartesian_d<CGAL::Gmpq>;
+using Hull = CGAL::Convex_hull_d<Kernel>;
+using PointD = Kernel::Point_d;
+
+struct Oracle {
+  int dimension;          // affine dimension of conv W
+  CGAL::Bounded_side side;  // where the origin lies (for full-dimensional hulls)
+  double signed_quality;  // min over facets of the signed distance, if full-dimensional
+};
+
+Oracle exact_oracle(const Wrenches& w) {
+  Hull hull(6);
+  std::vector<CGAL::Gmpq> coords(6);
+  CGAL::Gmpq centroid[6];
+  for (Index i = 0; i < w.rows(); ++i) {
+    for (int k = 0; k < 6; ++k) {
+      coords[k] = CGAL::Gmpq(w(i, k));
+      centroid[k] += coords[k];
+    }
+    hull.insert(PointD(6, coords.begin(), coords.end()));
+  }
+  Oracle o{hull.current_dimension(), CGAL::ON_UNBOUNDED_SIDE, 0.0};
+  if (o.dimension < 6) return o;
+  const std::vector<CGAL::Gmpq> origin(6);
+  o.side = hull.bounded_side(PointD(6, origin.begin(), origin.end()));
+  double best = HUGE_VAL;
+  for (auto f : hull.all_facets()) {
+    const auto h = hull.hyperplane_supporting(f);
+    // h(x) = sum_k a_k x_k + a_6; the hull lies on the side where h(centroid) has its sign.
+    CGAL::Gmpq at_centroid = h.coefficient(6) * CGAL::Gmpq(static_cast<int>(w.rows()));
+    double norm2 = 0.0;
+    for (int k = 0; k < 6; ++k) {
+      at_centroid += h.coefficient(k) * centroid[k];
+      norm2 += CGAL::to_double(h.coefficient(k)) * CGAL::to_double(h.coefficient(k));
+    }
+    const double lambda = CGAL::to_double(h.coefficient(6)) / std::sqrt(norm2) *
+                          (CGAL::sign(at_centroid) > 0 ? 1.0 : -1.0);
+    best = std::min(best, lambda);
+  }
+  o.signed_quality = best;
+  return o;
+}
+
+// Exact 4-edge cone wrenches: f = n + mu * (+-t1 or +-t2) for axis n, t1, t2.
+Wrenches exact_wrenches(const std::vector<Vec3>& contacts, const std::vector<int>& normal_axes,
+                        double mu) {
+  Wrenches w(4 * contacts.size(), 6);
+  for (size_t i = 0; i < contacts.size(); ++i) {
+    const int axis = normal_axes[i] % 3;
+    const double sign = normal_axes[i] < 3 ? 1.0 : -1.0;
+    const Vec3 n = sign * Vec3::Unit(axis);
+    const Vec3 t1 = Vec3::Unit((axis + 1) % 3), t2 = Vec3::Unit((axis + 2) % 3);
+    const Vec3 edges[4] = {n + mu * t1, n + mu * t2, n - mu * t1, n - mu * t2};
+    for (int j = 0; j < 4; ++j) {
+      w.row(4 * i + j).head<3>() = edges[j].transpose();
+      w.row(4 * i + j).tail<3>() = contacts[i].cross(edges[j]).transpose();
+    }
+  }
+  return w;
+}
+}  // namespace
+
+TEST_CASE("force closure and Q^ agree with an exact hull on exactly degenerate wrench sets") {
+  std::mt19937_64 rng(21);
+  std::uniform_int_distribution<int> coord(-2, 2), axis(0, 5), count(3, 4), mu_pick(0, 2);
+  const double mus[3] = {0.5, 1.0, 2.0};
+  int boundary = 0, inside = 0, outside = 0, flat = 0;
+  for (int k = 0; k < 150; ++k) {
+    const int m = count(rng);
+    std::vector<Vec3> c(m);
+    std::vector<int> a(m);
+    for (int i = 0; i < m; ++i) {
+      c[i] = Vec3(coord(rng), coord(rng), coord(rng));
+      a[i] = axis(rng);
+    }
+    const Wrenches w = exact_wrenches(c, a, mus[mu_pick(rng)]);
+    const Oracle o = exact_oracle(w);
+    const QualityResult r = quality_qhull(w);
+    INFO("case " << k);
+    if (o.dimension < 6) {
+      ++flat;
+      REQUIRE(r.status == HullStatus::Flat);
+      REQUIRE(r.quality == 0.0);
+      REQUIRE(r.signed_quality <= 0.0);
+      continue;
+    }
+    REQUIRE(r.status != HullStatus::Flat);
+    if (o.side == CGAL::ON_BOUNDARY) {
+      ++boundary;
+      REQUIRE(r.signed_quality == 0.0);
+      REQUIRE(r.quality == 0.0);
+      REQUIRE_FALSE(r.force_closed);
+    } else if (o.side == CGAL::ON_BOUNDED_SIDE) {
+      ++inside;
+      REQUIRE(r.force_closed);
+      REQUIRE(r.quality == Approx(o.signed_quality).margin(1e-12));
+    } else {
+      ++outside;
+      REQUIRE_FALSE(r.force_closed);
+      REQUIRE(r.signed_quality == Approx(o.signed_quality).margin(1e-12));
+    }
+  }
+  // The sample must exercise every class, or the test proves little.
+  CHECK(boundary > 0);
+  CHECK(inside > 0);
+  CHECK(outside > 0);
+  CHECK(flat > 0);
+}
