@@ -30,6 +30,7 @@ add_library(fgrasp_core STATIC
   cpp/src/grasp.cpp
   cpp/src/quality_qhull.cpp
   cpp/src/batch.cpp
+  cpp/src/evaluate.cpp
 )
 target_include_directories(fgrasp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
 target_link_libraries(fgrasp_core

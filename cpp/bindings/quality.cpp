@@ -16,22 +16,41 @@ bool python_interrupted(Index) {
   return PyErr_CheckSignals() != 0;
 }
 
+Method method_from(const std::string& name) {
+  if (name == "auto") return Method::Auto;
+  if (name == "qhull") return Method::Qhull;
+  if (name == "fast") return Method::Fast;
+  throw std::invalid_argument("method: expected \"auto\", \"qhull\" or \"fast\", got \"" + name + "\"");
+}
+
+Want want_from(const std::string& name) {
+  if (name == "quality") return Want::Quality;
+  if (name == "signed") return Want::Signed;
+  if (name == "force_closure") return Want::ForceClosure;
+  throw std::invalid_argument("want: expected quality, signed or force_closure, got " + name);
+}
+
 py::array_t<double> quality_batch_py(const Array& contacts, const Array& normals,
                                      const std::vector<double>& mus,
                                      const std::optional<Array>& centers,
                                      const std::optional<Array>& tangents, int edges,
-                                     double torque_scale, bool signed_quality, int threads) {
+                                     double torque_scale, const std::string& want,
+                                     const std::string& method, bool mu_per_grasp,
+                                     int threads) {
   const auto arrays = bindings::batch_arrays(contacts, normals, centers, tangents);
   const GraspBatchView view = arrays.view();
   BatchOptions options;
   options.wrench.edges = edges;
   options.wrench.torque_scale = torque_scale;
   options.threads = threads;
+  options.method = method_from(method);
+  options.mu_per_grasp = mu_per_grasp;
+  const Want wanted = want_from(want);
   MatrixRM out;
   bool finished = false;
   {
     py::gil_scoped_release nogil;
-    finished = quality_batch(view, mus, options, signed_quality, out, python_interrupted);
+    finished = quality_batch(view, mus, options, wanted, out, python_interrupted);
   }
   if (!finished) throw py::error_already_set();
   py::array_t<double> result({out.rows(), out.cols()});
@@ -61,8 +80,10 @@ void define_quality(py::module_& m) {
   m.attr("QUALITY_REL_TOL") = kQualityRelTol;
   m.def("quality_batch", &quality_batch_py, py::arg("contacts"), py::arg("normals"),
         py::arg("mus"), py::arg("centers"), py::arg("tangents"), py::arg("edges"),
-        py::arg("torque_scale"), py::arg("signed_quality"), py::arg("threads"),
-        "Q (or signed Q^) of N grasps (N, m, 3) at K friction values: (N, K). "
+        py::arg("torque_scale"), py::arg("want"), py::arg("method"), py::arg("mu_per_grasp"),
+        py::arg("threads"),
+        "Q, signed Q^ or force closure (1/0) of N grasps (N, m, 3) at K friction values: (N, K), "
+        "or at one value per grasp: (N, 1). "
         "Validated in C++; runs without the GIL and stops on Ctrl-C.");
   m.def("wrenches", &wrenches_py, py::arg("contacts"), py::arg("normals"), py::arg("mu"),
         py::arg("centers"), py::arg("tangents"), py::arg("edges"), py::arg("torque_scale"),

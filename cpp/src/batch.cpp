@@ -79,11 +79,16 @@ Wrenches wrench_points(const GraspBatchView& b, Index g, double mu,
 }
 
 bool quality_batch(const GraspBatchView& b, const std::vector<double>& mus,
-                   const BatchOptions& options, bool signed_quality, MatrixRM& out,
+                   const BatchOptions& options, Want want, MatrixRM& out,
                    const InterruptPoll& poll) {
   validate(b, mus, options.wrench);
   const Index n = b.count;
-  const Index k = static_cast<Index>(mus.size());
+  if (options.mu_per_grasp && static_cast<Index>(mus.size()) != n) {
+    std::ostringstream s;
+    s << "mu: expected one friction value per grasp (" << n << "), got " << mus.size();
+    throw std::invalid_argument(s.str());
+  }
+  const Index k = options.mu_per_grasp ? 1 : static_cast<Index>(mus.size());
   out.setZero(n, k);
   if (n == 0 || k == 0) return true;
 #ifdef _OPENMP
@@ -98,8 +103,12 @@ bool quality_batch(const GraspBatchView& b, const std::vector<double>& mus,
     for (Index g = begin; g < end; ++g) {
       try {
         for (Index j = 0; j < k; ++j) {
-          const QualityResult r = quality_qhull(wrench_points(b, g, mus[j], options.wrench));
-          out(g, j) = signed_quality ? r.signed_quality : r.quality;
+          const double mu = mus[options.mu_per_grasp ? g : j];
+          const QualityResult r = evaluate(wrench_points(b, g, mu, options.wrench),
+                                           options.method, want);
+          out(g, j) = want == Want::Signed        ? r.signed_quality
+                      : want == Want::Quality     ? r.quality
+                                                  : (r.force_closed ? 1.0 : 0.0);
         }
       } catch (...) {
 #pragma omp critical(fgrasp_batch_error)

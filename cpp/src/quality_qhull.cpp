@@ -126,7 +126,7 @@ QualityResult quality_qhull(const Wrenches& w) {
 }
 
 QualityResult quality(const Grasp& grasp, double mu, const WrenchOptions& options) {
-  return quality_qhull(wrench_points(grasp, mu, options));
+  return evaluate(wrench_points(grasp, mu, options), Method::Auto, Want::Signed);
 }
 
 }  // namespace fgrasp

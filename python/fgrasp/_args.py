@@ -97,3 +97,12 @@ def threads_value(threads) -> int:
     if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
         raise ValueError(f"threads: expected None or an integer >= 1, got {threads!r}")
     return int(threads)
+
+
+METHODS = ("auto", "qhull", "fast")
+
+
+def method_value(method) -> str:
+    if method not in METHODS:
+        raise ValueError(f"method: expected one of {METHODS}, got {method!r}")
+    return method

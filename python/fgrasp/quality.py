@@ -6,9 +6,25 @@ import numpy as np
 import numpy.typing as npt
 
 from fgrasp import _core
-from fgrasp._args import edges_value, grasp_args, mu_values, positive_float, threads_value
+from fgrasp._args import (GraspArgs, edges_value, grasp_args, method_value, mu_values,
+                          positive_float, threads_value)
 
 __all__ = ["wrenches", "quality", "force_closure"]
+
+
+def _batch(g: GraspArgs, mus: np.ndarray, *, want: str, edges, torque_scale, method, threads,
+           mu_per_grasp: bool = False) -> np.ndarray:
+    """One call into the core for a canonical batch: (N, K), or (N, 1) with mu_per_grasp."""
+    return _core.quality_batch(g.contacts, g.normals, mus.tolist(), g.center, g.tangents,
+                               edges_value(edges), positive_float(torque_scale, "torque_scale"),
+                               want, method_value(method), mu_per_grasp, threads_value(threads))
+
+
+def _shape_result(q: np.ndarray, single: bool, scalar_mu: bool):
+    if single:
+        q = q[0]
+        return q[0].item() if scalar_mu else q
+    return q[:, 0] if scalar_mu else q
 
 
 def wrenches(
@@ -67,6 +83,7 @@ def quality(
     torque_scale: float = 1.0,
     tangents: npt.ArrayLike | None = None,
     signed: bool = False,
+    method: str = "auto",
     threads: int | None = None,
 ) -> float | np.ndarray:
     """L1 grasp quality ``Q_mu = max(0, min_j lambda_j)`` over the facets of ``conv{w_ij}``.
@@ -90,6 +107,9 @@ def quality(
         has the shape of ``normals``.
     signed : bool
         Return ``Q^`` instead of ``Q``.
+    method : {"auto", "qhull", "fast"}
+        ``"qhull"`` always hulls the wrenches with qhull (the reference); ``"fast"`` and
+        ``"auto"`` use the fast exact path where it can certify its answer.
     threads : int, optional
         OpenMP threads for a batch (default: all cores). Results do not depend on it.
 
@@ -108,13 +128,9 @@ def quality(
     """
     g = grasp_args(contacts, normals, center, tangents)
     mus, scalar_mu = mu_values(mu)
-    q = _core.quality_batch(g.contacts, g.normals, mus.tolist(), g.center, g.tangents,
-                            edges_value(edges), positive_float(torque_scale, "torque_scale"),
-                            bool(signed), threads_value(threads))
-    if g.single:
-        q = q[0]
-        return float(q[0]) if scalar_mu else q
-    return q[:, 0] if scalar_mu else q
+    q = _batch(g, mus, want="signed" if signed else "quality", edges=edges,
+               torque_scale=torque_scale, method=method, threads=threads)
+    return _shape_result(q, g.single, scalar_mu)
 
 
 def force_closure(
@@ -126,12 +142,17 @@ def force_closure(
     center: npt.ArrayLike | None = None,
     torque_scale: float = 1.0,
     tangents: npt.ArrayLike | None = None,
+    method: str = "auto",
     threads: int | None = None,
 ) -> bool | np.ndarray:
-    """Whether each grasp is force-closed: ``Q_mu`` above the tolerance band.
+    """Whether each grasp is force-closed: ``Q^_mu`` above the tolerance band, i.e. ``Q_mu > 0``.
 
     Takes the arguments of `quality` (without ``signed``) and returns booleans of the same shape.
+    The fast path answers this without computing ``Q`` exactly, so it is cheaper than `quality`.
     """
-    q = quality(contacts, normals, mu, edges=edges, center=center, torque_scale=torque_scale,
-                tangents=tangents, threads=threads)
-    return bool(q > 0) if isinstance(q, float) else q > 0
+    g = grasp_args(contacts, normals, center, tangents)
+    mus, scalar_mu = mu_values(mu)
+    fc = _batch(g, mus, want="force_closure", edges=edges, torque_scale=torque_scale,
+                method=method, threads=threads) > 0
+    out = _shape_result(fc, g.single, scalar_mu)
+    return bool(out) if isinstance(out, bool) else out

@@ -38,13 +38,31 @@ TEST_CASE("batch results are bit-identical for 1 and 2 threads and match single 
   BatchOptions o;
   o.threads = 1;
   o.chunk = 37;
-  REQUIRE(quality_batch(b.view(3), mus, o, true, one));
+  REQUIRE(quality_batch(b.view(3), mus, o, Want::Signed, one));
   o.threads = 2;
-  REQUIRE(quality_batch(b.view(3), mus, o, true, two));
+  REQUIRE(quality_batch(b.view(3), mus, o, Want::Signed, two));
   REQUIRE(one == two);
   for (Index g = 0; g < 300; g += 29)
     for (size_t j = 0; j < mus.size(); ++j)
       REQUIRE(one(g, j) == quality_qhull(wrench_points(b.view(3), g, mus[j], {})).signed_quality);
+}
+
+TEST_CASE("per-grasp friction values and force-closure output match the K-value form") {
+  const Batch b = random_batch(200, 3, 34);
+  std::vector<double> per_grasp(200);
+  for (int g = 0; g < 200; ++g) per_grasp[g] = 0.2 + 0.01 * g;
+  BatchOptions o;
+  o.mu_per_grasp = true;
+  MatrixRM q, fc;
+  REQUIRE(quality_batch(b.view(3), per_grasp, o, Want::Quality, q));
+  REQUIRE(quality_batch(b.view(3), per_grasp, o, Want::ForceClosure, fc));
+  REQUIRE(q.cols() == 1);
+  for (Index g = 0; g < 200; ++g) {
+    const QualityResult r = quality_qhull(wrench_points(b.view(3), g, per_grasp[g], {}));
+    REQUIRE(q(g, 0) == r.quality);
+    REQUIRE(fc(g, 0) == (r.force_closed ? 1.0 : 0.0));
+  }
+  REQUIRE_THROWS_AS(quality_batch(b.view(3), {0.5}, o, Want::Quality, q), std::invalid_argument);
 }
 
 TEST_CASE("the interrupt poll stops a batch between chunks") {
@@ -53,7 +71,7 @@ TEST_CASE("the interrupt poll stops a batch between chunks") {
   BatchOptions o;
   o.chunk = 10;
   Index polled_at = -1;
-  const bool finished = quality_batch(b.view(3), {0.5}, o, false, out, [&](Index done) {
+  const bool finished = quality_batch(b.view(3), {0.5}, o, Want::Quality, out, [&](Index done) {
     polled_at = done;
     return done >= 30;
   });
@@ -64,12 +82,12 @@ TEST_CASE("the interrupt poll stops a batch between chunks") {
 TEST_CASE("an empty batch gives an empty result; a bad grasp names itself") {
   MatrixRM out;
   GraspBatchView empty;
-  REQUIRE(quality_batch(empty, {0.5}, {}, false, out));
+  REQUIRE(quality_batch(empty, {0.5}, {}, Want::Quality, out));
   REQUIRE(out.rows() == 0);
   Batch b = random_batch(5, 3, 33);
   b.normals[3 * (3 * 4 + 1) + 0] = b.normals[3 * (3 * 4 + 1) + 1] = b.normals[3 * (3 * 4 + 1) + 2] = 0;
   try {
-    quality_batch(b.view(3), {0.5}, {}, false, out);
+    quality_batch(b.view(3), {0.5}, {}, Want::Quality, out);
     FAIL("no exception");
   } catch (const std::invalid_argument& e) {
     REQUIRE_THAT(e.what(), Catch::Contains("normals: grasp 4, contact 1"));

@@ -21,8 +21,10 @@ struct GraspBatchView {
 
 struct BatchOptions {
   WrenchOptions wrench;
-  int threads = 0;  ///< OpenMP threads; <= 0: OpenMP's default
+  Method method = Method::Auto;
+  int threads = 0;     ///< OpenMP threads; <= 0: OpenMP's default
   Index chunk = 2048;  ///< grasps between two calls of the interrupt poll
+  bool mu_per_grasp = false;  ///< mus holds one value per grasp (N); out is then N x 1
 };
 
 /// Called from the calling thread between chunks with the number of grasps done so far; return
@@ -34,11 +36,12 @@ using InterruptPoll = std::function<bool(Index done)>;
 void validate(const GraspBatchView& batch, const std::vector<double>& mus,
               const WrenchOptions& options);
 
-/// Q (or Q^ with `signed_quality`) of every grasp at every friction value into `out` (N x K,
-/// resized). Each slot is computed independently, so the result is bit-identical for any thread
-/// count. Validates first (see validate). Returns false if `poll` asked to stop.
+/// Q, Q^ or force closure (1 / 0), as `want` says, of every grasp at every friction value into
+/// `out` (N x K, resized; N x 1 with mu_per_grasp). Each slot is computed independently, so the
+/// result is bit-identical for any thread count. Validates first (see validate). Returns false
+/// if `poll` asked to stop.
 bool quality_batch(const GraspBatchView& batch, const std::vector<double>& mus,
-                   const BatchOptions& options, bool signed_quality, MatrixRM& out,
+                   const BatchOptions& options, Want want, MatrixRM& out,
                    const InterruptPoll& poll = {});
 
 /// Wrench points of grasp g of a batch at friction mu ((m * edges) x 6).

@@ -37,6 +37,24 @@ struct QualityResult {
 /// (Failed), the thinnest principal direction is taken as the missing one.
 QualityResult quality_qhull(const Wrenches& w);
 
+/// Which algorithm computes the quality.
+enum class Method {
+  Auto,   ///< the fast exact path where it can certify its answer, qhull elsewhere
+  Qhull,  ///< always qhull: the reference oracle
+  Fast,   ///< the fast exact path (with the same qhull fallback where it cannot certify)
+};
+
+/// What a caller needs from a wrench set; the fast path stops as early as that allows.
+enum class Want {
+  Quality,      ///< Q (0 unless force-closed)
+  Signed,       ///< Q^
+  ForceClosure, ///< only whether Q > 0 (quality fields then hold 1 / 0)
+};
+
+/// Quality of a wrench set by the chosen method. Every method follows the tolerance policy of
+/// tolerance.hpp and agrees with quality_qhull to 1e-9 outside the tolerance band.
+QualityResult evaluate(const Wrenches& w, Method method, Want want);
+
 /// Convenience: quality of one grasp at friction mu.
 QualityResult quality(const Grasp& grasp, double mu, const WrenchOptions& options = {});
 
