@@ -1,5 +1,8 @@
 cmake_minimum_required(VERSION 3.18)
 project(fgrasp VERSION 0.1.0 LANGUAGES CXX)
+if(POLICY CMP0167)
+  cmake_policy(SET CMP0167 NEW)  # CGAL finds Boost through its CMake config
+endif()
 
 option(BUILD_PYTHON_BINDINGS "Build the fgrasp._core Python module" ON)
 option(BUILD_TESTS "Build the C++ unit tests (ctest)" OFF)
@@ -31,6 +34,7 @@ add_library(fgrasp_core STATIC
   cpp/src/quality_qhull.cpp
   cpp/src/batch.cpp
   cpp/src/evaluate.cpp
+  cpp/src/sampling.cpp
 )
 target_include_directories(fgrasp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
 target_link_libraries(fgrasp_core
@@ -45,6 +49,7 @@ if(BUILD_PYTHON_BINDINGS)
   pybind11_add_module(_core MODULE
     cpp/bindings/module.cpp
     cpp/bindings/quality.cpp
+    cpp/bindings/sampling.cpp
   )
   target_link_libraries(_core PRIVATE fgrasp_core)
   install(TARGETS _core LIBRARY DESTINATION fgrasp COMPONENT python)

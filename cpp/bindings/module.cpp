@@ -4,8 +4,10 @@
 namespace py = pybind11;
 
 void define_quality(py::module_& m);
+void define_sampling(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "fgrasp compiled core: wrench points and the L1 grasp quality (use the fgrasp package)";
   define_quality(m);
+  define_sampling(m);
 }

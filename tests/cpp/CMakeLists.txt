@@ -20,9 +20,3 @@ target_link_libraries(fgrasp_tests PRIVATE fgrasp_core Catch2::Catch2 CGAL::CGAL
 target_compile_definitions(fgrasp_tests PRIVATE CGAL_NO_DEPRECATION_WARNINGS)
 catch_discover_tests(fgrasp_tests)
 
-# pytest runs under ctest too, so one `ctest` runs every test (artivis/manif does the same).
-find_package(Python 3.9 COMPONENTS Interpreter)
-if(Python_FOUND AND FGRASP_PYTEST)
-  add_test(NAME pytest COMMAND ${Python_EXECUTABLE} -m pytest -q ${PROJECT_SOURCE_DIR}/tests/python
-           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-endif()

@@ -1,0 +1,39 @@
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <algorithm>
+
+#include "fgrasp/sampling.hpp"
+
+namespace py = pybind11;
+using namespace fgrasp;
+
+namespace {
+py::tuple sample_generic_py(Index count, int contacts, double radius, const std::string& normals,
+                            std::uint64_t seed, int threads) {
+  NormalLaw law;
+  if (normals == "uniform")
+    law = NormalLaw::Uniform;
+  else if (normals == "angles")
+    law = NormalLaw::Angles;
+  else
+    throw std::invalid_argument("normals: expected \"uniform\" or \"angles\", got \"" + normals + "\"");
+  MatrixRM c, n;
+  {
+    py::gil_scoped_release nogil;
+    sample_generic(count, contacts, radius, law, seed, threads, c, n);
+  }
+  auto to_array = [&](const MatrixRM& m) {
+    py::array_t<double> a({count, static_cast<Index>(contacts), Index{3}});
+    std::copy(m.data(), m.data() + m.size(), a.mutable_data());
+    return a;
+  };
+  return py::make_tuple(to_array(c), to_array(n));
+}
+}  // namespace
+
+void define_sampling(py::module_& m) {
+  m.def("sample_generic", &sample_generic_py, py::arg("count"), py::arg("contacts"),
+        py::arg("radius"), py::arg("normals"), py::arg("seed"), py::arg("threads"),
+        "Grasps from D(r): (contacts, normals), each (count, contacts, 3).");
+}
