@@ -1,0 +1,129 @@
+"""Sensitivity (Definition 3.1), Phi and the minimum friction; the fast path against the literal one."""
+
+import numpy as np
+import pytest
+
+import fgrasp
+from conftest import random_grasps
+
+
+@pytest.fixture(scope="module")
+def grasps():
+    # A mix: random grasps (mostly S = 0) plus grasps force-closed somewhere on [0.2, 1].
+    c, n = fgrasp.sample_generic(13000, seed=7)
+    closed = fgrasp.force_closure(c, n, 1.0)
+    keep = np.concatenate([np.flatnonzero(closed), np.arange(500)])
+    return c[keep], n[keep]
+
+
+def test_bisection_matches_the_literal_definition(grasps):
+    c, n = grasps
+    assert len(c) > 2000
+    for a, b, k, count in [(0.2, 1.0, 20, len(c)), (0.1, 0.7, 7, 600), (0.0, 2.0, 5, 600)]:
+        literal = fgrasp.sensitivity(c[:count], n[:count], a, b, k, algorithm="literal")
+        fast = fgrasp.sensitivity(c[:count], n[:count], a, b, k)
+        np.testing.assert_allclose(fast, literal, rtol=1e-12, atol=1e-14)
+        assert np.array_equal(fast == 0, literal == 0)
+        assert np.count_nonzero(literal) > count // 4  # the comparison is not vacuous
+
+
+def test_literal_path_follows_the_definition_by_hand(rng):
+    c, n = random_grasps(rng, 4000, 3)
+    closed = fgrasp.force_closure(c, n, 0.95)
+    c, n = c[closed][:40], n[closed][:40]
+    x = 0.2 + np.arange(21) * 0.04
+    for ci, ni in zip(c, n):
+        q = np.array([fgrasp.quality(ci, ni, xi) for xi in x])
+        m = next(i for i in range(20) if q[i] != 0)
+        k = [(q[i + 1] - q[i]) / 0.04 for i in range(m, 20)]
+        assert fgrasp.sensitivity(ci, ni, algorithm="literal") == pytest.approx(np.mean(k), rel=1e-12)
+
+
+def test_sensitivity_is_zero_without_a_force_closed_grid_value():
+    # Closed only at the very last grid value x_n = b: m must lie in 0..n-1, so S = 0.
+    c, n = fgrasp.sample_generic(6000, seed=8)
+    mu_min = fgrasp.min_friction(c, n, mu_max=1.2, tol=1e-7)
+    pick = np.flatnonzero((mu_min > 0.96) & (mu_min < 1.0))
+    assert len(pick) > 0
+    for alg in ("literal", "bisection"):
+        assert np.all(fgrasp.sensitivity(c[pick], n[pick], algorithm=alg) == 0)
+    never = np.flatnonzero(np.isinf(mu_min))[:50]
+    assert np.all(fgrasp.sensitivity(c[never], n[never]) == 0)
+
+
+def test_sensitivity_is_non_negative_and_single_grasp_is_a_float(grasps):
+    c, n = grasps
+    s = fgrasp.sensitivity(c[:500], n[:500])
+    assert np.all(s >= 0)
+    assert isinstance(fgrasp.sensitivity(c[0], n[0]), float)
+
+
+def test_phi_is_q_over_s_with_documented_zero_cases(grasps):
+    c, n = grasps
+    c, n = c[:800], n[:800]
+    p = fgrasp.phi(c, n)
+    q = fgrasp.quality(c, n, 0.6)
+    s = fgrasp.sensitivity(c, n)
+    pos = s > 0
+    np.testing.assert_allclose(p[pos], q[pos] / s[pos], rtol=1e-14)
+    assert np.all(p[~pos & (q == 0)] == 0)
+    assert not np.any(np.isnan(p))
+
+
+def test_min_friction_brackets_the_force_closure_threshold(rng):
+    c, n = random_grasps(rng, 1500, 3)
+    mu = fgrasp.min_friction(c, n, mu_max=3.0, tol=1e-6)
+    finite = np.isfinite(mu) & (mu > 0)
+    assert finite.sum() > 100
+    assert np.all(fgrasp.force_closure(c[finite], n[finite], 0)[...] == False)  # noqa: E712
+    closed_at = np.array([fgrasp.force_closure(ci, ni, m) for ci, ni, m in zip(c[finite], n[finite], mu[finite])])
+    below = np.array([fgrasp.force_closure(ci, ni, m - 1e-6) for ci, ni, m in zip(c[finite], n[finite], mu[finite])])
+    assert closed_at.all() and not below.any()
+    assert not fgrasp.force_closure(c[np.isinf(mu)], n[np.isinf(mu)], 3.0).any()
+
+
+def test_bad_arguments_raise_value_error_naming_them(grasps):
+    c, n = grasps
+    with pytest.raises(ValueError, match="^b"):
+        fgrasp.sensitivity(c[0], n[0], 0.5, 0.5)
+    with pytest.raises(ValueError, match="^n"):
+        fgrasp.sensitivity(c[0], n[0], n=0)
+    with pytest.raises(ValueError, match="^a"):
+        fgrasp.sensitivity(c[0], n[0], a=-1)
+    with pytest.raises(ValueError, match="^algorithm"):
+        fgrasp.sensitivity(c[0], n[0], algorithm="magic")
+    with pytest.raises(ValueError, match="^signed"):
+        fgrasp.sensitivity(c[0], n[0], signed=True)
+    with pytest.raises(ValueError, match="^mu_max"):
+        fgrasp.min_friction(c[0], n[0], mu_max=-1)
+    with pytest.raises(ValueError, match="^tol"):
+        fgrasp.min_friction(c[0], n[0], tol=0)
+    with pytest.raises(ValueError, match="^mu"):
+        fgrasp.phi(c[0], n[0], mu=[0.2, 0.3])
+    with pytest.raises(ValueError, match="^normals"):
+        fgrasp.sensitivity(c[0], np.zeros((3, 3)))
+
+
+def test_sample_generic_is_seeded_thread_independent_and_uniform():
+    c1, n1 = fgrasp.sample_generic(20000, seed=5, threads=1)
+    c2, n2 = fgrasp.sample_generic(20000, seed=5, threads=2)
+    assert np.array_equal(c1, c2) and np.array_equal(n1, n2)
+    c3, _ = fgrasp.sample_generic(100, seed=5)
+    assert np.array_equal(c3, c1[:100])  # a prefix of a larger sample is the smaller sample
+    assert not np.array_equal(fgrasp.sample_generic(100, seed=6)[0], c3)
+    assert c1.shape == (20000, 3, 3)
+    np.testing.assert_allclose(np.linalg.norm(n1, axis=-1), 1, atol=1e-14)
+    r = np.linalg.norm(c1, axis=-1).ravel()
+    assert r.max() <= 2.0
+    # Uniform in the ball of radius 2: P(|c| <= r) = (r/2)^3; area-uniform normals: z ~ U[-1, 1].
+    from scipy import stats
+    assert stats.kstest((r / 2) ** 3, "uniform").pvalue > 1e-3
+    assert stats.kstest((n1[..., 2].ravel() + 1) / 2, "uniform").pvalue > 1e-3
+    _, na = fgrasp.sample_generic(20000, normals="angles", seed=5)
+    assert stats.kstest(np.arccos(np.clip(na[..., 2].ravel(), -1, 1)) / np.pi, "uniform").pvalue > 1e-3
+    with pytest.raises(ValueError, match="^normals"):
+        fgrasp.sample_generic(3, normals="gaussian")
+    with pytest.raises(ValueError, match="^count"):
+        fgrasp.sample_generic(-1)
+    with pytest.raises(ValueError, match="^radius"):
+        fgrasp.sample_generic(3, radius=0)
