@@ -22,7 +22,7 @@ import numpy.typing as npt
 from fgrasp._args import GraspArgs, grasp_args, mu_values
 from fgrasp.quality import _batch
 
-__all__ = ["sensitivity", "phi", "min_friction", "friction_grid"]
+__all__ = ["sensitivity", "phi", "min_friction", "friction_grid", "first_stable_index"]
 
 _QUALITY_KW = ("edges", "center", "torque_scale", "tangents", "method", "threads")
 
@@ -72,22 +72,71 @@ def _per_grasp(g: GraspArgs, mus: np.ndarray, want: str, options: dict) -> np.nd
     return _batch(g, np.asarray(mus, dtype=float), want=want, mu_per_grasp=True, **options)[:, 0]
 
 
-def _first_closed_index(g: GraspArgs, grid: np.ndarray, last: int, options: dict) -> np.ndarray:
-    """Per grasp, the first grid index i <= last with Q(x_i) > 0, or -1 (bisection, monotone)."""
+def _first_index(g: GraspArgs, grid: np.ndarray, last: int, options: dict,
+                 q_min: float | None = None) -> np.ndarray:
+    """Per grasp, the first grid index i <= last that is stable, or -1 (bisection, monotone).
+
+    Stable means force-closed, or ``Q > q_min`` when ``q_min`` is given; both are monotone in
+    ``mu`` because ``Q`` is.
+    """
+    def stable(sub: GraspArgs, mus: np.ndarray) -> np.ndarray:
+        if q_min is None:
+            return _per_grasp(sub, mus, "force_closure", options) > 0
+        return _per_grasp(sub, mus, "quality", options) > q_min
+
     count = len(g.contacts)
     first = np.full(count, -1)
-    closed_at_last = _per_grasp(g, np.full(count, grid[last]), "force_closure", options) > 0
-    idx = np.flatnonzero(closed_at_last)
-    lo = np.zeros(len(idx), dtype=int)  # invariant: not closed below lo ...
-    hi = np.full(len(idx), last)  # ... and closed at hi
+    idx = np.flatnonzero(stable(g, np.full(count, grid[last])))
+    lo = np.zeros(len(idx), dtype=int)  # invariant: not stable below lo ...
+    hi = np.full(len(idx), last)  # ... and stable at hi
     while np.any(lo < hi):
         active = np.flatnonzero(lo < hi)
         mid = (lo[active] + hi[active]) // 2
-        closed = _per_grasp(_subset(g, idx[active]), grid[mid], "force_closure", options) > 0
-        hi[active] = np.where(closed, mid, hi[active])
-        lo[active] = np.where(closed, lo[active], mid + 1)
+        ok = stable(_subset(g, idx[active]), grid[mid])
+        hi[active] = np.where(ok, mid, hi[active])
+        lo[active] = np.where(ok, lo[active], mid + 1)
     first[idx] = hi
     return first
+
+
+def first_stable_index(
+    contacts: npt.ArrayLike,
+    normals: npt.ArrayLike,
+    mus: npt.ArrayLike,
+    *,
+    q_min: float | None = None,
+    **kw,
+) -> int | np.ndarray:
+    """Index of the first friction value in the increasing ``mus`` at which a grasp is stable.
+
+    Stable: force-closed (``Q > 0`` under the tolerance of `fgrasp.quality`), or ``Q > q_min``.
+    Found by bisection, valid because ``Q`` is non-decreasing in ``mu`` (module docstring):
+    about ``log2(K) + 1`` evaluations per grasp instead of ``K``. ``len(mus)`` means "never";
+    the grasp is stable at ``mus[j]`` exactly for ``j >= index``.
+
+    Parameters
+    ----------
+    contacts, normals : (m, 3) or (N, m, 3) float
+    mus : (K,) float, strictly increasing
+    q_min : float, optional
+        A quality threshold (e.g. 0.001 for the paper's W'); default: force closure.
+    **kw
+        The keyword arguments of `fgrasp.quality` (not ``signed``).
+
+    Returns
+    -------
+    int or (N,) int
+    """
+    grid, _ = mu_values(mus)
+    if len(grid) == 0 or np.any(np.diff(grid) <= 0):
+        raise ValueError("mus: expected a non-empty, strictly increasing array")
+    if q_min is not None and (not np.isfinite(q_min) or q_min < 0):
+        raise ValueError(f"q_min: expected a finite value >= 0, got {q_min!r}")
+    geometry, options = _split_kw(kw)
+    g = grasp_args(contacts, normals, **geometry)
+    first = _first_index(g, grid, len(grid) - 1, options, q_min)
+    first = np.where(first < 0, len(grid), first)
+    return int(first[0]) if g.single else first
 
 
 def sensitivity(
@@ -150,7 +199,7 @@ def _sensitivity(g: GraspArgs, a: float, b: float, n: int, algorithm: str, optio
         return np.where(found, (slopes * from_m).sum(axis=1) / (n - m), 0.0)
     if algorithm != "bisection":
         raise ValueError(f"algorithm: expected 'bisection' or 'literal', got {algorithm!r}")
-    first = _first_closed_index(g, grid, n - 1, options)
+    first = _first_index(g, grid, n - 1, options)
     s = np.zeros(len(first))
     idx = np.flatnonzero(first >= 0)
     if len(idx):

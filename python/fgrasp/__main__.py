@@ -1,0 +1,5 @@
+import sys
+
+from fgrasp.cli import main
+
+sys.exit(main())

@@ -1,0 +1,48 @@
+"""The `fgrasp` command line."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from fgrasp.experiments import EXPERIMENTS
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="fgrasp", description="Grasp quality under uncertain friction.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    rep = sub.add_parser("reproduce", help="run the paper's experiments and write a report",
+                         description="Run the experiments of Hang, Pokorny, Kragic (IROS 2013); results are "
+                                     "cached in OUT/cache, so an interrupted run resumes where it stopped.")
+    rep.add_argument("--scale", choices=["quick", "paper"], default="quick",
+                     help="quick: about a minute, every figure; paper: the paper's sample sizes")
+    rep.add_argument("--out", default="fgrasp-out", help="output directory (default: fgrasp-out)")
+    rep.add_argument("--only", nargs="+", metavar="NAME", choices=[e.name for e in EXPERIMENTS],
+                     help="run only these experiments (and what they need): " +
+                          ", ".join(e.name for e in EXPERIMENTS))
+    rep.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
+    rep.add_argument("--threads", type=int, default=None, help="OpenMP threads (default: all cores)")
+    sub.add_parser("experiments", help="list the experiments")
+    args = parser.parse_args(argv)
+
+    if args.command == "experiments":
+        for e in EXPERIMENTS:
+            print(f"{e.name:24s} {e.title}")
+        return 0
+    from fgrasp.reproduce import reproduce
+
+    try:
+        report = reproduce(scale=args.scale, out=args.out, only=args.only, seed=args.seed,
+                           threads=args.threads)
+    except ValueError as e:
+        parser.error(str(e))
+    except KeyboardInterrupt:
+        print("\nfgrasp reproduce: interrupted; finished steps are cached, run again to resume",
+              file=sys.stderr)
+        return 130
+    print(f"fgrasp reproduce: wrote {report} and {report.parent / 'results.json'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,157 @@
+"""The machinery of `fgrasp reproduce`: experiments, their parameters, caching and progress.
+
+An experiment is a value: a name, parameters per scale, a `run` that computes results from the
+parameters, and a `report` that turns results into a markdown section with figures. Results are
+cached on disk under a hash of (name, parameters, seed, CACHE_VERSION), written atomically, so a
+killed run resumes where it stopped and changed parameters invalidate the cache. Long
+experiments cache their own steps too (`Context.step`), so they resume mid-way.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Iterable
+
+import numpy as np
+
+# Bump when a change to the code changes what an unchanged parameter set computes.
+CACHE_VERSION = 1
+
+SCALES = ("quick", "paper")
+
+
+@dataclass
+class Result:
+    """What an experiment computed: JSON numbers for results.json and arrays kept in the cache."""
+
+    numbers: dict[str, Any]
+    arrays: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """One experiment of the paper.
+
+    ``params(scale)`` gives its JSON-able parameters; ``run(params, ctx)`` computes a `Result`;
+    ``report(params, result, ctx)`` returns a markdown section and writes its figures with
+    ``ctx.figure(name)``. ``requires`` names experiments whose results ``run`` reads through
+    ``ctx.result(name)``.
+    """
+
+    name: str
+    title: str
+    params: Callable[[str], dict]
+    run: Callable[[dict, "Context"], Result]
+    report: Callable[[dict, Result, "Context"], str]
+    requires: tuple[str, ...] = ()
+
+
+def _digest(obj: Any) -> str:
+    return hashlib.sha256(json.dumps(obj, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _atomic_save_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez(f, **arrays)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def save_result(path: Path, result: Result) -> None:
+    arrays = dict(result.arrays)
+    arrays["__numbers__"] = np.array(json.dumps(result.numbers))
+    _atomic_save_npz(path, arrays)
+
+
+def load_result(path: Path) -> Result | None:
+    if not path.exists():
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            numbers = json.loads(str(z["__numbers__"]))
+            arrays = {k: z[k] for k in z.files if k != "__numbers__"}
+    except (OSError, ValueError, KeyError):
+        return None  # a damaged cache entry is recomputed
+    return Result(numbers, arrays)
+
+
+class Context:
+    """What an experiment sees of the run: where to write, seeds, threads, progress, caches."""
+
+    def __init__(self, out: Path, scale: str, seed: int, threads: int | None,
+                 resolve: Callable[[str], Result], progress: bool = True):
+        self.out = Path(out)
+        self.scale = scale
+        self.seed = seed
+        self.threads = threads
+        self.figures = self.out / "figures"
+        self.cache = self.out / "cache"
+        self._resolve = resolve
+        self._progress = progress
+        self._step_dir: Path | None = None
+
+    # -- results of other experiments -------------------------------------------------------
+    def result(self, name: str) -> Result:
+        """The result of experiment ``name`` (run, or loaded from the cache)."""
+        return self._resolve(name)
+
+    # -- step caching -----------------------------------------------------------------------
+    def _enter(self, key: str) -> None:
+        self._step_dir = self.cache / key
+
+    def step(self, key: str, fn: Callable[[], dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+        """Run ``fn`` once: its arrays are cached under ``key`` within the running experiment."""
+        assert self._step_dir is not None, "step() is only valid inside an experiment's run"
+        path = self._step_dir / f"{key}.npz"
+        if path.exists():
+            try:
+                with np.load(path, allow_pickle=False) as z:
+                    return {k: z[k] for k in z.files}
+            except (OSError, ValueError):
+                pass
+        arrays = fn()
+        _atomic_save_npz(path, arrays)
+        return arrays
+
+    # -- output -----------------------------------------------------------------------------
+    def figure(self, name: str) -> Path:
+        """Path for a figure PNG; the report links it as ``figures/<name>.png``."""
+        self.figures.mkdir(parents=True, exist_ok=True)
+        return self.figures / f"{name}.png"
+
+    def progress(self, iterable: Iterable, *, desc: str, total: int | None = None):
+        """A progress bar over ``iterable`` (tqdm on stderr; hidden when stderr is no terminal)."""
+        from tqdm.auto import tqdm
+
+        return tqdm(iterable, desc=desc, total=total, disable=None if self._progress else True,
+                    leave=False, dynamic_ncols=True)
+
+    def subseed(self, *parts: Any) -> int:
+        """A seed derived from the run's seed and ``parts``, stable across runs and machines."""
+        return int(_digest([self.seed, *parts]), 16) % (2**63)
+
+
+def cache_key(experiment: Experiment, params: dict, seed: int) -> str:
+    return f"{experiment.name}-{_digest([experiment.name, params, seed, CACHE_VERSION])}"
