@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 
 from fgrasp.experiments import EXPERIMENTS
@@ -22,6 +23,9 @@ def main(argv: list[str] | None = None) -> int:
                           ", ".join(e.name for e in EXPERIMENTS))
     rep.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
     rep.add_argument("--threads", type=int, default=None, help="OpenMP threads (default: all cores)")
+    rep.add_argument("--set", action="append", default=[], metavar="NAME.KEY=VALUE",
+                     help="override one experiment parameter (a JSON value), e.g. "
+                          "--set fig3_sensitivity.count=50000; repeatable")
     sub.add_parser("experiments", help="list the experiments")
     args = parser.parse_args(argv)
 
@@ -31,9 +35,21 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     from fgrasp.reproduce import reproduce
 
+    overrides: dict[str, dict] = {}
+    for item in args.set:
+        key, sep, value = item.partition("=")
+        name, dot, param = key.partition(".")
+        if not (sep and dot and name and param):
+            parser.error(f"--set: expected NAME.KEY=VALUE, got {item!r}")
+        try:
+            overrides.setdefault(name, {})[param] = json.loads(value)
+        except json.JSONDecodeError:
+            overrides.setdefault(name, {})[param] = value
+    if args.threads is not None and args.threads < 1:
+        parser.error("--threads: expected an integer >= 1")
     try:
         report = reproduce(scale=args.scale, out=args.out, only=args.only, seed=args.seed,
-                           threads=args.threads)
+                           threads=args.threads, overrides=overrides)
     except ValueError as e:
         parser.error(str(e))
     except KeyboardInterrupt:

@@ -49,7 +49,7 @@ def _jsonable(x):
 
 def reproduce(*, scale: str = "quick", out: str | os.PathLike = "fgrasp-out",
               only: list[str] | None = None, seed: int = 0, threads: int | None = None,
-              progress: bool = True) -> Path:
+              overrides: dict[str, dict] | None = None, progress: bool = True) -> Path:
     """Run the experiments, reusing cached results, and write ``out/report.md`` and
     ``out/results.json``. Returns the report's path.
 
@@ -66,6 +66,11 @@ def reproduce(*, scale: str = "quick", out: str | os.PathLike = "fgrasp-out",
         Base seed; every experiment derives its own seeds from it.
     threads : int, optional
         OpenMP threads (results do not depend on it).
+    overrides : dict, optional
+        ``{experiment: {parameter: value}}`` replacing parameters of the chosen scale (the
+        cache key includes them), e.g. ``{"fig3_sensitivity": {"count": 50000}}``.
+    progress : bool
+        Show progress bars (on stderr, when it is a terminal).
     """
     if scale not in SCALES:
         raise ValueError(f"scale: expected one of {SCALES}, got {scale!r}")
@@ -75,6 +80,14 @@ def reproduce(*, scale: str = "quick", out: str | os.PathLike = "fgrasp-out",
     plan = _order(only)
     results: dict[str, Result] = {}
     params = {e.name: e.params(scale) for e in by_name().values()}
+    for name, values in (overrides or {}).items():
+        if name not in params:
+            raise ValueError(f"overrides: unknown experiment {name!r}")
+        unknown = set(values) - set(params[name])
+        if unknown:
+            raise ValueError(f"overrides: {name} has no parameter {sorted(unknown)[0]!r}; "
+                             f"it has {', '.join(params[name])}")
+        params[name] = {**params[name], **values}
     timings: dict[str, float] = {}
     ctx_holder: list[Context] = []
 

@@ -8,11 +8,13 @@ then come for free.
 from __future__ import annotations
 
 from fgrasp.experiments.base import Experiment
+from fgrasp.experiments.dirichlet import DIRICHLET_MODEL
 from fgrasp.experiments.generic import GENERIC_SENSITIVITY, GENERIC_STABILITY
 
 EXPERIMENTS: tuple[Experiment, ...] = (
     GENERIC_STABILITY,
     GENERIC_SENSITIVITY,
+    DIRICHLET_MODEL,
 )
 
 

@@ -1,0 +1,87 @@
+"""fgrasp reproduce: caching, resuming, invalidation, overrides and the CLI, at a tiny scale."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from fgrasp.reproduce import reproduce
+
+TINY = {
+    "fig2_stability": {"sets": 2, "per_set": 60, "mus": [0.0, 0.5, 1.0, 2.0, 5.0]},
+    "fig3_sensitivity": {"count": 3000, "chunk": 1000},
+}
+
+
+def test_report_results_and_figures_are_written(tmp_path):
+    report = reproduce(out=tmp_path, only=["fig2_stability", "fig3_sensitivity"], overrides=TINY,
+                       progress=False)
+    text = report.read_text()
+    assert "Fig. 2" in text and "29236" in text
+    doc = json.loads((tmp_path / "results.json").read_text())
+    fig2 = doc["experiments"]["fig2_stability"]["results"]
+    assert len(fig2["uniform/tol/mean"]) == 5
+    assert fig2["uniform/tol/mean"][0] == 0.0  # nothing is stable without friction here
+    assert fig2["uniform/tol/mean"][-1] > fig2["uniform/tol/mean"][1]
+    for line in text.splitlines():
+        if line.startswith("!["):
+            assert (tmp_path / line.split("(")[1].rstrip(")").split(")")[0]).exists()
+
+
+def test_cache_is_reused_and_invalidated_by_parameter_changes(tmp_path):
+    only = ["fig2_stability"]
+    reproduce(out=tmp_path, only=only, overrides=TINY, progress=False)
+    first = (tmp_path / "results.json").read_text()
+    assert "(from the cache)" in reproduce(out=tmp_path, only=only, overrides=TINY, progress=False).read_text()
+    assert (tmp_path / "results.json").read_text() == first
+    changed = {"fig2_stability": {**TINY["fig2_stability"], "per_set": 61}}
+    assert "computed in" in reproduce(out=tmp_path, only=only, overrides=changed, progress=False).read_text()
+
+
+def test_an_interrupted_run_resumes_from_its_finished_steps(tmp_path, monkeypatch):
+    import fgrasp
+
+    calls = {"n": 0}
+    real = fgrasp.first_stable_index
+
+    def failing_after_two(*a, **k):
+        calls["n"] += 1
+        if calls["n"] > 4:  # two steps (two calls each) finish, then the run "is killed"
+            raise KeyboardInterrupt
+        return real(*a, **k)
+
+    monkeypatch.setattr(fgrasp, "first_stable_index", failing_after_two)
+    with pytest.raises(KeyboardInterrupt):
+        reproduce(out=tmp_path, only=["fig2_stability"], overrides=TINY, progress=False)
+    steps = list((tmp_path / "cache").glob("fig2_stability-*/*.npz"))
+    assert len(steps) == 2
+    monkeypatch.setattr(fgrasp, "first_stable_index", real)
+    calls["n"] = 0
+    counted = {"n": 0}
+
+    def counting(*a, **k):
+        counted["n"] += 1
+        return real(*a, **k)
+
+    monkeypatch.setattr(fgrasp, "first_stable_index", counting)
+    reproduce(out=tmp_path, only=["fig2_stability"], overrides=TINY, progress=False)
+    assert counted["n"] == 2 * (2 * 2 - 2)  # only the two unfinished steps ran
+
+
+def test_bad_arguments_are_value_errors(tmp_path):
+    with pytest.raises(ValueError, match="^scale"):
+        reproduce(out=tmp_path, scale="huge")
+    with pytest.raises(ValueError, match="^only"):
+        reproduce(out=tmp_path, only=["nope"])
+    with pytest.raises(ValueError, match="^overrides"):
+        reproduce(out=tmp_path, overrides={"fig2_stability": {"colour": 1}})
+
+
+def test_cli_lists_experiments_and_rejects_bad_options(tmp_path):
+    run = lambda *a: subprocess.run([sys.executable, "-m", "fgrasp", *a], capture_output=True, text=True)
+    listing = run("experiments")
+    assert listing.returncode == 0 and "fig2_stability" in listing.stdout
+    bad = run("reproduce", "--out", str(tmp_path), "--set", "fig2_stability.colour=1")
+    assert bad.returncode == 2 and "colour" in bad.stderr
+    assert run("reproduce", "--scale", "huge").returncode == 2
