@@ -34,6 +34,8 @@ add_library(fgrasp_core STATIC
   cpp/src/quality_qhull.cpp
   cpp/src/batch.cpp
   cpp/src/evaluate.cpp
+  cpp/src/fast_quality.cpp
+  cpp/src/polytope6.cpp
   cpp/src/sampling.cpp
 )
 target_include_directories(fgrasp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)

@@ -104,8 +104,10 @@ bool quality_batch(const GraspBatchView& b, const std::vector<double>& mus,
       try {
         for (Index j = 0; j < k; ++j) {
           const double mu = mus[options.mu_per_grasp ? g : j];
+          const ContactLayout layout{b.contacts + 3 * g * b.contacts_per_grasp,
+                                     b.contacts_per_grasp, options.wrench.edges};
           const QualityResult r = evaluate(wrench_points(b, g, mu, options.wrench),
-                                           options.method, want);
+                                           options.method, want, layout);
           out(g, j) = want == Want::Signed        ? r.signed_quality
                       : want == Want::Quality     ? r.quality
                                                   : (r.force_closed ? 1.0 : 0.0);

@@ -1,12 +1,36 @@
 // Dispatch between the quality methods.
+#include "fgrasp/fast_quality.hpp"
 #include "fgrasp/quality.hpp"
 
 namespace fgrasp {
 
+namespace {
+// Every method fills the same fields for a given want (see Want), so results never depend on
+// which computation happened to answer.
+QualityResult for_want(QualityResult r, Want want) {
+  switch (want) {
+    case Want::Signed:
+      break;
+    case Want::Quality:
+      r.signed_quality = r.quality;
+      break;
+    case Want::ForceClosure:
+      r.quality = r.signed_quality = r.force_closed ? 1.0 : 0.0;
+      break;
+  }
+  return r;
+}
+}  // namespace
+
+QualityResult evaluate(const Wrenches& w, Method method, Want want, const ContactLayout& layout) {
+  if (method == Method::Qhull) return for_want(quality_qhull(w), want);
+  const Index hull_points = method == Method::Auto ? kAutoHullPoints : Index{4095};
+  if (auto fast = fast_quality(w, want, layout, hull_points)) return for_want(*fast, want);
+  return for_want(quality_qhull(w), want);
+}
+
 QualityResult evaluate(const Wrenches& w, Method method, Want want) {
-  (void)method;
-  (void)want;
-  return quality_qhull(w);
+  return evaluate(w, method, want, ContactLayout{});
 }
 
 }  // namespace fgrasp

@@ -14,6 +14,7 @@ add_executable(fgrasp_tests
   test_quality.cpp
   test_exact_oracle.cpp
   test_batch.cpp
+  test_fast_quality.cpp
 )
 target_link_libraries(fgrasp_tests PRIVATE fgrasp_core Catch2::Catch2 CGAL::CGAL)
 # Convex_hull_d is deprecated in favour of Triangulation, but it is the exact d-D hull we need.

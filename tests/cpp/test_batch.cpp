@@ -44,7 +44,9 @@ TEST_CASE("batch results are bit-identical for 1 and 2 threads and match single 
   REQUIRE(one == two);
   for (Index g = 0; g < 300; g += 29)
     for (size_t j = 0; j < mus.size(); ++j)
-      REQUIRE(one(g, j) == quality_qhull(wrench_points(b.view(3), g, mus[j], {})).signed_quality);
+      REQUIRE(one(g, j) ==  // the default method (Auto) agrees with qhull to 1e-9
+              Approx(quality_qhull(wrench_points(b.view(3), g, mus[j], {})).signed_quality)
+                  .margin(1e-9));
 }
 
 TEST_CASE("per-grasp friction values and force-closure output match the K-value form") {
@@ -59,7 +61,7 @@ TEST_CASE("per-grasp friction values and force-closure output match the K-value 
   REQUIRE(q.cols() == 1);
   for (Index g = 0; g < 200; ++g) {
     const QualityResult r = quality_qhull(wrench_points(b.view(3), g, per_grasp[g], {}));
-    REQUIRE(q(g, 0) == r.quality);
+    REQUIRE(q(g, 0) == Approx(r.quality).margin(1e-9));
     REQUIRE(fc(g, 0) == (r.force_closed ? 1.0 : 0.0));
   }
   REQUIRE_THROWS_AS(quality_batch(b.view(3), {0.5}, o, Want::Quality, q), std::invalid_argument);

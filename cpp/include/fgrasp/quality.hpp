@@ -13,13 +13,26 @@ enum class HullStatus {
   Failed,      ///< qhull failed with every option set: flat along its thinnest direction
 };
 
+/// Which computation produced a QualityResult (the fast path's certificates, or qhull).
+enum class Solver {
+  Qhull,     ///< quality_qhull (Method::Qhull, or the fast path's fallback)
+  Flat,      ///< fewer than 7 wrenches or at most two contacts: no interior, Q = 0
+  PairTest,  ///< the contact-pair hyperplane through the origin supports W: Q = 0
+  MinNorm,   ///< the minimum-norm point of conv W gave a separating direction: Q = 0
+  Epa,       ///< the expanding polytope certified the facet nearest the origin
+  Hull,      ///< the fast path's own certified 6-D hull gave Q^ = min_j lambda_j
+};
+
 /// The quality of one wrench set.
 struct QualityResult {
   double signed_quality = 0.0;  ///< Q^ = min_j lambda_j (snapped to 0 inside the tolerance band)
   double quality = 0.0;         ///< Q = Q^ if the grasp is force-closed, else 0
   bool force_closed = false;    ///< Q^ > quality_tolerance(W)
-  int facets = 0;               ///< facets of the hull (0 for Flat / Failed)
+  int facets = 0;               ///< facets of the hull (0 for Flat / Failed); for Solver::Epa
+                                ///< the facets of the inner polytope, for Solver::Hull the
+                                ///< simplicial facets (qhull's Q0 facets are simplicial too)
   HullStatus status = HullStatus::Full;
+  Solver solver = Solver::Qhull;  ///< which computation answered
 };
 
 /// Q^ and Q of conv W by libqhull_r, one qhT per call, never writing to stdout or stderr.
@@ -45,15 +58,38 @@ enum class Method {
 };
 
 /// What a caller needs from a wrench set; the fast path stops as early as that allows.
+/// The fields of the QualityResult that evaluate() fills, for every method alike:
 enum class Want {
-  Quality,      ///< Q (0 unless force-closed)
-  Signed,       ///< Q^
-  ForceClosure, ///< only whether Q > 0 (quality fields then hold 1 / 0)
+  Quality,      ///< Q and force_closed; signed_quality = quality (Q^ itself is not computed)
+  Signed,       ///< Q^, Q and force_closed
+  ForceClosure, ///< only whether Q > 0: force_closed, and quality = signed_quality = 1 / 0
 };
 
-/// Quality of a wrench set by the chosen method. Every method follows the tolerance policy of
-/// tolerance.hpp and agrees with quality_qhull to 1e-9 outside the tolerance band.
+/// How a wrench set was built, when the caller knows it: contact-major rows, `edges` rows per
+/// contact, contact i at contacts[3 i .. 3 i + 2]. It lets the fast path run the contact-pair
+/// test (fast_quality.hpp). A default (empty) layout disables the test.
+struct ContactLayout {
+  const double* contacts = nullptr;  ///< (m, 3) row-major contact points c_i, or null
+  Index count = 0;                   ///< m
+  int edges = 0;                     ///< l: rows per contact
+};
+
+/// Quality of a wrench set by the chosen method (paper Sec. II-A: Q_mu; Sec. III-C: Q^_mu).
+/// Method::Qhull runs quality_qhull. Method::Auto and Method::Fast run fast_quality
+/// (fast_quality.hpp: pair test, minimum-norm point, expanding polytope, certified hull) and
+/// fall back to quality_qhull wherever it cannot certify its answer; they differ only in that
+/// Auto sends the signed quality of large wrench sets (more than kAutoHullPoints = 128 rows)
+/// with the origin outside to qhull, whose merged facets scale better than a simplicial hull.
+/// Every method follows the tolerance policy of tolerance.hpp (|Q^| <= quality_tolerance(w)
+/// snaps to 0; force-closed iff Q^ > quality_tolerance(w)) and agrees with quality_qhull to 1e-9,
+/// force closure included, outside that band. Degenerate input: as quality_qhull (a flat W gives
+/// Q = 0, Q^ = -dist(0, aff W)). Throws nothing beyond std::bad_alloc. Deterministic: the result
+/// does not depend on the thread or on earlier calls.
 QualityResult evaluate(const Wrenches& w, Method method, Want want);
+
+/// As above, with the layout of W (enables the contact-pair test). A layout whose
+/// count * edges differs from w.rows() is ignored.
+QualityResult evaluate(const Wrenches& w, Method method, Want want, const ContactLayout& layout);
 
 /// Convenience: quality of one grasp at friction mu.
 QualityResult quality(const Grasp& grasp, double mu, const WrenchOptions& options = {});

@@ -1,0 +1,90 @@
+#pragma once
+// The fast exact quality path (issue 3): certified early rejects that prove Q = 0, an
+// expanding-polytope solver for Q when the origin is inside conv W, and a small certified 6-D
+// hull for the signed Q^ when it is outside. qhull (quality_qhull) stays the reference and the
+// fallback for everything this path cannot certify.
+#include <optional>
+
+#include "fgrasp/quality.hpp"
+
+namespace fgrasp {
+
+/// Method::Auto computes the signed quality of wrench sets larger than this with qhull when the
+/// origin is outside conv W: a simplicial hull of many points has many more facets than qhull's
+/// merged one (measured: the fast hull is still 3-7x faster than qhull "Q0" at 96 points, m = 6,
+/// l = 16; beyond 128 points it is untested). Method::Fast always tries its own hull first.
+inline constexpr Index kAutoHullPoints = 128;
+
+/// Q, Q^ or force closure of conv W (paper Sec. II-A, III-C) by certified fast computations, or
+/// std::nullopt where none of them can certify the answer (the caller then runs quality_qhull).
+/// Fields: as evaluate() documents per Want (for Want::ForceClosure only force_closed, with
+/// quality = signed_quality = 1 / 0; for Want::Quality signed_quality = quality).
+///
+/// Tolerance policy (tolerance.hpp; band = quality_tolerance(w) = kQualityRelTol * max(1, max|w|)):
+/// |Q^| <= band snaps to 0, force-closed iff Q^ > band, exactly as quality_qhull. Every
+/// answer rests on a certificate whose own slack is at most 1e-12 * max(1, max|w|):
+///  - Q^ <= band: a hyperplane with W on one side and the origin at most band inside it
+///    (the pair test, the minimum-norm point's separating direction, the EPA's last facet);
+///  - Q^ >= -band: the minimum-norm point x of conv W (x is in conv W) has |x| <= band, and
+///    Q^ >= -dist(0, conv W) always;
+///  - Q = lambda > band: the EPA's inner polytope contains the origin (so Q >= lambda) and its
+///    nearest facet supports W up to 1e-12 (so Q <= lambda + 1e-12);
+///  - Q^ from the hull: every facet of a closed simplicial complex with vertices in W supports W.
+///
+/// Steps, cheapest first, each stopping as early as `want` allows:
+///  1. fewer than 7 rows, or a layout with at most two contacts: W has no interior, Q = 0
+///     (for Want::Signed the flat Q^ = -dist(0, aff W) is left to quality_qhull);
+///  2. the contact-pair test (needs `layout`, m >= 3): for a pair (i, j) the functional vanishing
+///     on both contacts' wrenches is rotation about the line c_i c_j, which at contact k reads
+///     <f, a_k> with a_k = (c_j - c_i) x (c_k - c_i). If every other contact's cone edges give it
+///     one sign, that hyperplane through the origin supports W and Q = 0. This tests the
+///     linearised cones exactly (the true-cone test |a.n| >= mu |a_t| rejects fewer);
+///  3. Wolfe's minimum-norm point of conv W (the GJK idea in 6-D), stopped as soon as some
+///     iterate x gives min_i <w_i, x> >= -0.01 band |x|: then Q <= 0.01 band, Q = 0;
+///  4. the expanding polytope (EPA; Zheng, T-RO 2013) from the minimum-norm simplex: take the
+///     facet nearest the origin, add the support point of W along its normal while it lies
+///     beyond the facet by more than 1e-12 max(1, max|w|); Want::ForceClosure stops as soon as
+///     the inner polytope's distance exceeds the band;
+///  5. Want::Signed with the origin outside: a beneath-beyond (Quickhull-ordered) simplicial hull
+///     of all of W, certified as in Mehlhorn et al. "Checking geometric programs": closed, every
+///     facet through its vertices with an interior point beneath, locally convex at every ridge,
+///     every non-vertex point beneath every facet; the nearest facet is then recomputed from its
+///     vertices. Without pre-merging its facets are qhull "Q0"'s simplicial facets.
+/// Degenerate input: a wrench set that is flat, or nearly so by quality_qhull's criterion
+/// (singular values below kRankRelTol), is left to quality_qhull, so the Flat policy is the same.
+/// Thin simplices, topology errors and iteration or size limits give std::nullopt.
+/// Throws nothing beyond std::bad_alloc. Uses thread_local work buffers only: reentrant, and the
+/// result depends on nothing but the arguments.
+std::optional<QualityResult> fast_quality(const Wrenches& w, Want want,
+                                          const ContactLayout& layout = {},
+                                          Index max_hull_points = 4095);
+
+namespace detail {
+
+/// Result of the minimum-norm-point computation.
+struct MinNormPoint {
+  enum class Kind {
+    Separated,  ///< a direction u with min_i <w_i, u> >= -slack: the origin is (nearly) outside
+    Inside,     ///< 7 affinely independent points whose simplex holds the origin strictly
+    Touching,   ///< converged with the origin on or within |x| of conv W (lower-dim face)
+    Failed,     ///< iteration limit or a numerically dependent active set
+  };
+  Kind kind = Kind::Failed;
+  Vec6 x = Vec6::Zero();   ///< the last iterate: a point of conv W
+  int simplex[7] = {};     ///< the active set (row indices)
+  int size = 0;            ///< its size
+};
+
+/// Wolfe's minimum-norm-point algorithm on the rows of w, stopping at the first iterate that
+/// separates by the given slack (Separated), at a full simplex around the origin (Inside) or at
+/// convergence (Touching). Deterministic; throws nothing.
+MinNormPoint min_norm_point(const Wrenches& w, double slack);
+
+/// The contact-pair test (step 2 of fast_quality): true if some pair hyperplane through the
+/// origin has every wrench of the other contacts on one side (up to rounding), proving Q = 0.
+/// Needs a layout with count * edges == w.rows() and count >= 3; returns false otherwise.
+bool pair_test_rejects(const Wrenches& w, const ContactLayout& layout);
+
+}  // namespace detail
+
+}  // namespace fgrasp

@@ -1,0 +1,100 @@
+#pragma once
+// Private to the fast quality path: an incremental simplicial polytope in R^6 (beneath-beyond),
+// shared by the expanding-polytope solver (EPA) and the full hull used for the signed Q^.
+#include <array>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "fgrasp/types.hpp"
+
+namespace fgrasp::detail {
+
+/// A simplicial polytope whose vertices are rows of a point set (n x 6, row-major). Facets are
+/// 5-simplices with unit outward normals: the polytope is {x : <normal_f, x> <= offset_f}. Facets
+/// are oriented with an interior point (the centroid of the starting simplex), so orientation
+/// never depends on vertex order. Points within `eps` of a facet's hyperplane count as beneath
+/// it (qhull's "coplanar" points): they are never inserted, which is what keeps the structurally
+/// degenerate wrench sets (7+ points on one hyperplane) well defined.
+///
+/// Every operation either succeeds or reports Broken (a thin simplex, a topology error, a size
+/// limit); the caller then abandons the polytope and falls back to qhull.
+class Polytope6 {
+ public:
+  struct Facet {
+    std::array<int, 6> v;   ///< vertex (point) indices
+    std::array<int, 6> nb;  ///< nb[k]: the facet across the ridge opposite v[k]
+    double normal[6];
+    double offset;          ///< lambda_f: <normal, x> = offset on the facet
+    bool alive;
+  };
+  enum class Insert { Added, Inside, Broken };
+
+  /// Starts from the simplex of the 7 given points. Returns false if it is too thin
+  /// (see kMinPivotRatio) or the arguments are out of range. `min_height` gets the smallest
+  /// distance of a simplex vertex from the hyperplane of the opposite facet.
+  bool reset(const double* points, Index count, const int* simplex, double eps,
+             double& min_height);
+
+  /// Adds point p: removes the facets it is beyond (by more than eps, found by scanning all
+  /// facets) and cones the horizon.
+  Insert insert(int p);
+
+  /// Builds the hull of the starting simplex and all `count` points (Quickhull: every point
+  /// outside is kept in the outside set of one facet, the furthest point of a facet is added
+  /// next, its visible facets are found by walking from that facet). Returns false on Broken.
+  bool build_hull();
+
+  /// Recomputes facet f's hyperplane from its vertices (elimination, not the pencil update).
+  bool refine(int f) { return make_plane(facets_[f]); }
+
+  const std::vector<Facet>& facets() const { return facets_; }
+  int alive() const { return alive_; }
+  const std::vector<int>& vertices() const { return vertices_; }
+
+  /// <normal_f, point p> - offset_f.
+  double distance(const Facet& f, int p) const {
+    const double* x = points_ + 6 * p;
+    double d = -f.offset;
+    for (int c = 0; c < 6; ++c) d += f.normal[c] * x[c];
+    return d;
+  }
+
+  /// Upper bound on facets (a guard against run-away hulls of large point sets).
+  static constexpr int kMaxFacets = 200000;
+  /// A new facet whose elimination pivots shrink below this ratio is too thin to orient
+  /// reliably: its normal could tilt by more than the 1e-9 the results promise.
+  static constexpr double kMinPivotRatio = 1e-8;
+
+ private:
+  bool make_plane(Facet& f) const;
+  bool pencil_plane(Facet& nf, const Facet& visible, double d_visible, const Facet& hidden,
+                    double d_hidden) const;
+  int allocate();
+  Insert cone(int p);  // visible_ and dist_ set: replaces the visible facets by the cone to p
+  bool link(std::uint64_t key, int code);
+
+  const double* points_ = nullptr;
+  Index count_ = 0;
+  double eps_ = 0.0;
+  double interior_[6] = {};
+  std::vector<Facet> facets_;
+  std::vector<int> free_;
+  std::vector<char> visible_mark_;
+  std::vector<int> visible_;
+  std::vector<double> dist_;            // distance of the point being added, per facet
+  std::vector<int> new_facets_;
+  // Ridge matching: open addressing keyed by the packed ridge, stamped per insertion.
+  std::vector<std::uint64_t> table_key_;
+  std::vector<int> table_code_;
+  std::vector<unsigned> table_stamp_;
+  unsigned stamp_ = 0;
+  int table_shift_ = 58;
+  int pending_ = 0;                     // ridges seen once so far
+  // Quickhull outside sets: a singly linked list of points per facet.
+  std::vector<int> outside_head_, next_point_;
+  std::vector<int> vertices_;
+  int alive_ = 0;
+};
+
+}  // namespace fgrasp::detail
