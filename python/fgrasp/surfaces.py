@@ -7,8 +7,9 @@ The family is
     S_{f,a,b} = {(f(u, θ) cos θ, f(u, θ) sin θ, (1 - u) a + u b) : u ∈ [0, 1], θ ∈ S^1}
 
 with a smooth radius function ``f > 0``.  Parameters are passed as arrays ``(..., 2)`` of
-``(u, theta)``.  This module is pure numpy: it never imports the compiled core, so that users
-can define their own surfaces from a Python ``f(u, theta)`` alone.
+``(u, theta)``.  The geometry is pure numpy, so that users can define their own surfaces from
+a Python ``f(u, theta)`` alone; only ``evaluate_triples`` calls the compiled core (through
+``fgrasp.quality`` and ``fgrasp.sensitivity``, imported when it runs).
 
 ``SURFACES`` holds closed-form stand-ins for the four objects of the friction paper's Fig. 5
 (S1, S3, S5 and S7 of the moduli paper's Fig. 2); neither paper publishes the functions, so
@@ -40,6 +41,8 @@ __all__ = [
     "twisted_tube",
     "all_triples",
     "triple_grasps",
+    "TripleEvaluation",
+    "evaluate_triples",
 ]
 
 RadiusFunction = Callable[[np.ndarray, np.ndarray], Any]
@@ -709,3 +712,131 @@ def triple_grasps(
     idx = idx.astype(np.intp, copy=False)
     out = {label: arr[idx] for label, arr in arrays.items()}
     return out["points"], out["normals"], out.get("tangents")
+
+
+@dataclasses.dataclass(frozen=True)
+class TripleEvaluation:
+    """``Q_mu`` and ``S^n_{a,b}`` of all contact triples of a sampled surface (Sec. IV-C).
+
+    Attributes
+    ----------
+    uv : (l, 2) float
+        Parameters of the l sampled contacts.
+    points, normals, tangents : (l, 3) float
+        Contact points, inward unit normals and cone starting tangents (``cone_tangent``).
+    center : (3,) float
+        The surface's ``center_of_mass``, used as z.
+    triples : (T, 3) int
+        ``all_triples(l)``: row t is the grasp of contacts ``triples[t]``.
+    mu : float or (K,) float
+        The friction value(s) of ``q``, as passed.
+    q : (T,) or (T, K) float
+        ``Q_mu`` per triple (``(T, K)`` when ``mu`` was a sequence).
+    s : (T,) float or None
+        ``S^n_{a,b}`` per triple; None when not requested.
+    """
+
+    uv: FloatArray
+    points: FloatArray
+    normals: FloatArray
+    tangents: FloatArray
+    center: FloatArray
+    triples: npt.NDArray[np.intp]
+    mu: float | tuple[float, ...]
+    q: FloatArray
+    s: FloatArray | None
+
+    @property
+    def phi(self) -> FloatArray:
+        """``Phi = Q_mu / S`` per triple with the convention of ``fgrasp.phi`` (0 where Q = S = 0,
+        inf where S = 0 < Q); needs a scalar ``mu`` and ``s``."""
+        if self.s is None or self.q.ndim != 1:
+            raise ValueError("phi needs one friction value and the sensitivities (with_sensitivity=True)")
+        s_pos = self.s > 0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(s_pos, self.q / np.where(s_pos, self.s, 1.0), np.where(self.q > 0, np.inf, 0.0))
+
+
+def evaluate_triples(
+    surface: Surface,
+    count: int = 100,
+    *,
+    seed: int | np.random.Generator | None = 0,
+    mu: float | npt.ArrayLike = 0.6,
+    a: float = 0.2,
+    b: float = 1.0,
+    n: int = 20,
+    with_sensitivity: bool = True,
+    chunk: int = 20_000,
+    method: str = "auto",
+    threads: int | None = None,
+    progress: Callable[[Any], Any] | None = None,
+) -> TripleEvaluation:
+    """Sample ``count`` contacts on a surface and evaluate ``Q_mu`` and ``S`` of all C(count, 3)
+    three-contact grasps (friction paper Sec. III-B, IV-C, Fig. 6: 161 700 triples for 100).
+
+    The contacts come from ``surface.sample(count, seed)``; each grasp is
+    ``(c_i, c_j, c_k, n_i, n_j, n_k, z)`` with ``z = surface.center_of_mass`` and cone edges
+    starting from ``surface.cone_tangent``.  The triples of ``all_triples(count)`` are streamed
+    through the C++ core in blocks of ``chunk``: each block is gathered into ``(chunk, 3, 3)``
+    arrays by numpy indexing (``triple_grasps``) and evaluated by one batch call of
+    ``fgrasp.quality`` and one of ``fgrasp.sensitivity`` (bisection algorithm), so memory stays
+    bounded and no Python code runs per grasp.  Results do not depend on ``chunk`` or
+    ``threads``.
+
+    Parameters
+    ----------
+    surface : Surface
+    count : int
+        Number of sampled contacts l, >= 3.
+    seed : int, numpy.random.Generator or None
+        Seed of ``surface.sample``.
+    mu : float or (K,) float
+        Friction value(s) of ``Q``; default 0.6 (the paper's Q_0.6).
+    a, b, n : float, float, int
+        Parameters of ``S^n_{a,b}``; default the paper's 0.2, 1.0, 20.
+    with_sensitivity : bool
+        Compute ``S`` (the expensive part: about log2(n) + 3 quality evaluations per grasp).
+    chunk : int
+        Triples per core call, >= 1.
+    method, threads
+        Passed to ``fgrasp.quality`` / ``fgrasp.sensitivity``.
+    progress : callable, optional
+        Wraps the iterable of block start indices, e.g. ``tqdm`` or
+        ``lambda it: ctx.progress(it, desc="...")``; it must yield the same items.
+
+    Returns
+    -------
+    TripleEvaluation
+    """
+    import fgrasp  # the compiled core, only here (see the module docstring)
+
+    if not isinstance(surface, Surface):
+        raise ValueError(f"surface must be a fgrasp.surfaces.Surface, got {type(surface).__name__}")
+    count = _positive_int(count, "count")
+    if count < 3:
+        raise ValueError(f"count must be >= 3 (a grasp has three contacts), got {count}")
+    chunk = _positive_int(chunk, "chunk")
+    mus = np.asarray(mu, dtype=float)
+    if mus.ndim > 1:
+        raise ValueError(f"mu must be a float or a 1-D sequence, got shape {mus.shape}")
+    mu_out: float | tuple[float, ...] = float(mus) if mus.ndim == 0 else tuple(float(x) for x in mus)
+
+    uv, points, normals = surface.sample(count, seed)
+    tangents = surface.cone_tangent(uv)
+    center = surface.center_of_mass
+    triples = all_triples(count)
+    total = len(triples)
+    q = np.empty((total,) if mus.ndim == 0 else (total, len(mus)))
+    s = np.empty(total) if with_sensitivity else None
+    common = dict(center=center, method=method, threads=threads)
+    starts: Any = range(0, total, chunk)
+    if progress is not None:
+        starts = progress(starts)
+    for start in starts:
+        stop = min(start + chunk, total)
+        c, nn, tt = triple_grasps(points, normals, tangents, triples[start:stop])
+        q[start:stop] = fgrasp.quality(c, nn, mu, tangents=tt, **common)
+        if s is not None:
+            s[start:stop] = fgrasp.sensitivity(c, nn, a, b, n, tangents=tt, **common)
+    return TripleEvaluation(uv, points, normals, tangents, center, triples, mu_out, q, s)

@@ -324,3 +324,107 @@ def test_plot_functions_write_pngs(tmp_path):
             assert fh.read(8) == b"\x89PNG\r\n\x1a\n"
     with pytest.raises(ValueError, match="^mu"):
         plot_surface(s, tmp_path / "x.png", mu=-1.0)
+
+
+# -- evaluation of all triples (Sec. IV-C, Fig. 6) ---------------------------------------------
+@pytest.fixture(scope="module")
+def tube_eval():
+    return fs.evaluate_triples(SURFACES["twisted_tube"], 12, seed=3, chunk=1000)
+
+
+def test_evaluate_triples_visits_each_triple_once(tube_eval):
+    t = tube_eval.triples
+    assert t.shape == (math.comb(12, 3), 3) and tube_eval.q.shape == tube_eval.s.shape == (220,)
+    assert np.all((t[:, 0] < t[:, 1]) & (t[:, 1] < t[:, 2]))
+    assert len({tuple(row) for row in t}) == 220
+    assert tube_eval.uv.shape == (12, 2) and tube_eval.tangents.shape == (12, 3)
+    np.testing.assert_allclose(tube_eval.center, SURFACES["twisted_tube"].center_of_mass)
+    # Seeded: the samples are those of surface.sample(12, seed=3).
+    np.testing.assert_array_equal(tube_eval.uv, SURFACES["twisted_tube"].sample(12, seed=3)[0])
+    # The tube has force-closed triples at 0.6, and S is >= 0 and 0 where never force-closed.
+    assert np.count_nonzero(tube_eval.q > 0) >= 10
+    assert np.all(tube_eval.s >= 0) and np.all(tube_eval.s[tube_eval.q > 0] > 0)
+
+
+@pytest.mark.parametrize("chunk", [7, 64])
+def test_evaluate_triples_invariant_to_chunk_size(tube_eval, chunk):
+    r = fs.evaluate_triples(SURFACES["twisted_tube"], 12, seed=3, chunk=chunk)
+    np.testing.assert_array_equal(r.q, tube_eval.q)  # unchunked (one block of 220) vs chunked
+    np.testing.assert_array_equal(r.s, tube_eval.s)
+
+
+def test_evaluate_triples_invariant_to_threads(tube_eval):
+    r = fs.evaluate_triples(SURFACES["twisted_tube"], 12, seed=3, chunk=50, threads=1)
+    np.testing.assert_array_equal(r.q, tube_eval.q)
+    np.testing.assert_array_equal(r.s, tube_eval.s)
+
+
+def test_evaluate_triples_agrees_with_direct_quality_and_literal_sensitivity(tube_eval):
+    import fgrasp
+
+    s = SURFACES["twisted_tube"]
+    r = tube_eval
+    pick = np.concatenate([np.flatnonzero(r.q > 0)[:4], np.flatnonzero(r.q == 0)[:2]])
+    for t in pick:
+        uv = r.uv[r.triples[t]]
+        kw = dict(center=s.center_of_mass, tangents=s.cone_tangent(uv), method="qhull")
+        q = fgrasp.quality(s.point(uv), s.normal(uv), 0.6, **kw)
+        assert q == pytest.approx(r.q[t], abs=1e-12)
+        lit = fgrasp.sensitivity(s.point(uv), s.normal(uv), 0.2, 1.0, 20, algorithm="literal", **kw)
+        assert lit == pytest.approx(r.s[t], abs=1e-12)
+    phi = r.phi
+    fc = r.q > 0
+    np.testing.assert_allclose(phi[fc], r.q[fc] / r.s[fc])
+    assert np.all(phi[~fc & (r.s == 0)] == 0)
+
+
+def test_evaluate_triples_several_mus_without_sensitivity(tube_eval):
+    r = fs.evaluate_triples(SURFACES["twisted_tube"], 12, seed=3, mu=[0.2, 0.6, 1.0], with_sensitivity=False)
+    assert r.q.shape == (220, 3) and r.s is None and r.mu == (0.2, 0.6, 1.0)
+    np.testing.assert_array_equal(r.q[:, 1], tube_eval.q)
+    assert np.all(np.diff(r.q, axis=1) >= -1e-12)  # nested cones: Q non-decreasing in mu
+    with pytest.raises(ValueError, match="phi"):
+        r.phi
+
+
+def test_evaluate_triples_progress_sees_every_block():
+    seen = []
+
+    def progress(it):
+        for x in it:
+            seen.append(x)
+            yield x
+
+    fs.evaluate_triples(SURFACES["box"], 6, chunk=6, progress=progress, with_sensitivity=False)
+    assert seen == [0, 6, 12, 18]  # C(6, 3) = 20 triples in blocks of 6
+
+
+@pytest.mark.parametrize(
+    "kw, match",
+    [(dict(count=2), "^count must be >= 3"), (dict(chunk=0), "^chunk must be >= 1"),
+     (dict(mu=[[0.6]]), "^mu must be")],
+)
+def test_evaluate_triples_bad_input(kw, match):
+    with pytest.raises(ValueError, match=match):
+        fs.evaluate_triples(SURFACES["box"], **{"count": 5, **kw})
+    with pytest.raises(ValueError, match="^surface"):
+        fs.evaluate_triples("box", 5)
+
+
+def test_fig1_pair_rule_on_hand_built_values():
+    from fgrasp.experiments.surfaces import select_pair
+
+    # Columns: Q_0.2, Q_0.6, Q_1, S.  Triple 0 is stable at 0.2; 1 and 2 beat it narrowly at 0.6
+    # and 1 but are not stable at 0.2; 3 beats it by too much; 4 is below the median Q_0.6 (0.08).
+    v = np.array([
+        [0.010, 0.080, 0.140, 0.16],
+        [0.000, 0.084, 0.150, 0.20],
+        [0.000, 0.085, 0.145, 0.23],
+        [0.000, 0.120, 0.200, 0.30],
+        [0.005, 0.010, 0.020, 0.02],
+        [0.000, 0.020, 0.040, 0.05],
+        [0.000, 0.020, 0.050, 0.06],
+    ])
+    assert select_pair(*v.T) == (0, 2)  # the admissible rival with the largest S ratio
+    v[0, 0] = 0.0  # nothing stable at 0.2 except triple 4
+    assert select_pair(*v.T) is None

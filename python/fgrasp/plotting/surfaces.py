@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["plot_surface", "plot_surfaces_grid"]
+__all__ = ["plot_surface", "plot_surfaces_grid", "plot_surface_statistics", "plot_friction_curves"]
 
 _SURFACE_COLOR = "#e9a6d2"  # the pink of the paper's renders
 _CONTACT_COLOR = "#1a1a80"
@@ -35,7 +35,30 @@ def _contact_points(surface, contacts: npt.ArrayLike) -> np.ndarray:
     return surface.point(arr) if arr.shape[1] == 2 else arr
 
 
-def _draw(ax, surface, contacts, grasp, mu: float) -> None:
+def _draw_grasp(ax, surface, grasp, mu: float, color: str) -> None:
+    g = np.asarray(grasp, dtype=float)
+    if g.ndim != 2 or g.shape[1] != 2:
+        raise ValueError(f"grasp must have shape (m, 2) of (u, theta), got {g.shape}")
+    points, normals, tangents = surface.point(g), surface.normal(g), surface.cone_tangent(g)
+    length = 0.18
+    half = math.atan(mu)
+    phi = np.linspace(0.0, 2.0 * np.pi, 25)
+    rho = np.linspace(0.0, 1.0, 2)
+    for c, n, t in zip(points, normals, tangents):
+        # Cone of forces within atan(mu) of the inward normal, apex at the contact.
+        b = np.cross(n, t)
+        ring = np.cos(phi)[:, None] * t + np.sin(phi)[:, None] * b
+        axis = length * math.cos(half) * n
+        side = length * math.sin(half) * ring
+        cone = c + rho[None, :, None] * (axis[None, None, :] + side[:, None, :])
+        ax.plot_surface(cone[..., 0], cone[..., 1], cone[..., 2], color=color, alpha=0.9, linewidth=0, edgecolor="none")
+        # The approach direction (the paper's red sticks), outside the surface.
+        stick = np.stack([c, c - 0.3 * n])
+        ax.plot(stick[:, 0], stick[:, 1], stick[:, 2], color=color, linewidth=2.5)
+        ax.scatter(*c, color=color, s=18, depthshade=False)
+
+
+def _draw(ax, surface, contacts, grasp, mu: float, extra=(), azim: float = -60.0) -> None:
     from matplotlib.colors import LightSource
 
     u = np.linspace(0.0, 1.0, _MESH[0])
@@ -51,31 +74,14 @@ def _draw(ax, surface, contacts, grasp, mu: float) -> None:
         c = _contact_points(surface, contacts)
         ax.scatter(c[:, 0], c[:, 1], c[:, 2], s=3, color=_CONTACT_COLOR, depthshade=False)
     if grasp is not None:
-        g = np.asarray(grasp, dtype=float)
-        if g.ndim != 2 or g.shape[1] != 2:
-            raise ValueError(f"grasp must have shape (m, 2) of (u, theta), got {g.shape}")
-        points, normals, tangents = surface.point(g), surface.normal(g), surface.cone_tangent(g)
-        length = 0.18
-        half = math.atan(mu)
-        phi = np.linspace(0.0, 2.0 * np.pi, 25)
-        rho = np.linspace(0.0, 1.0, 2)
-        for c, n, t in zip(points, normals, tangents):
-            # Cone of forces within atan(mu) of the inward normal, apex at the contact.
-            b = np.cross(n, t)
-            ring = np.cos(phi)[:, None] * t + np.sin(phi)[:, None] * b
-            axis = length * math.cos(half) * n
-            side = length * math.sin(half) * ring
-            cone = c + rho[None, :, None] * (axis[None, None, :] + side[:, None, :])
-            ax.plot_surface(cone[..., 0], cone[..., 1], cone[..., 2], color=_GRASP_COLOR, alpha=0.9, linewidth=0, edgecolor="none")
-            # The approach direction (the paper's red sticks), outside the surface.
-            stick = np.stack([c, c - 0.3 * n])
-            ax.plot(stick[:, 0], stick[:, 1], stick[:, 2], color=_GRASP_COLOR, linewidth=2.5)
-            ax.scatter(*c, color=_GRASP_COLOR, s=18, depthshade=False)
+        _draw_grasp(ax, surface, grasp, mu, _GRASP_COLOR)
+    for g, color in extra:
+        _draw_grasp(ax, surface, g, mu, color)
     ax.set_xlim(-1, 1)
     ax.set_ylim(-1, 1)
     ax.set_zlim(-1, 1)
     ax.set_box_aspect((1, 1, 1), zoom=1.35)  # the unit ball fills the panel
-    ax.view_init(elev=28, azim=-60)
+    ax.view_init(elev=28, azim=azim)
     ax.set_axis_off()
 
 
@@ -164,5 +170,92 @@ def plot_surfaces_grid(
         ax.set_title(name)
     fig.subplots_adjust(left=0, right=1, bottom=0, top=0.95, wspace=0, hspace=0.05)
     fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def plot_surface_statistics(
+    panels: Mapping[str, tuple[npt.ArrayLike, npt.ArrayLike]],
+    path: str | os.PathLike[str],
+    *,
+    highlight: Mapping[str, npt.ArrayLike] | None = None,
+    xlim: tuple[float, float] = (0.0, 0.2),
+    ylim: tuple[float, float] = (0.0, 0.5),
+):
+    """Fig. 6: the (Q_0.6, S^20_{0.2,1}) scatter of all triples per surface, on the paper's axes.
+
+    Parameters
+    ----------
+    panels : mapping of name to (q, s) arrays
+        One panel per surface, in the order of Fig. 5 (two per row).
+    path : str or path-like
+    highlight : mapping of name to (k, 2) float, optional
+        (Q, S) of the example grasps of Fig. 5, drawn in red.
+    xlim, ylim : (float, float)
+        Axes; default the paper's Q in [0, 0.2], S in [0, 0.5].
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    from fgrasp.plotting.generic import plot_quality_sensitivity
+
+    data = {k: (np.asarray(q, dtype=float), np.asarray(s, dtype=float)) for k, (q, s) in panels.items()}
+    hl = None if highlight is None else {k: np.asarray(v, dtype=float) for k, v in highlight.items()}
+    return plot_quality_sensitivity(data, path, xlim=xlim, ylim=ylim, highlight=hl,
+                                    title=r"Fig. 6: $(Q_{0.6}, S^{20}_{0.2,1})$ of all contact triples")
+
+
+def plot_friction_curves(
+    mus: npt.ArrayLike,
+    curves: Mapping[str, tuple[npt.ArrayLike, str]],
+    surface,
+    grasps: Mapping[str, tuple[npt.ArrayLike, str]],
+    path: str | os.PathLike[str],
+    *,
+    mu: float = 0.6,
+    title: str = "",
+) -> str | os.PathLike[str]:
+    """Fig. 1: Q_mu against mu for a few grasps (left) and the grasps on the surface (right).
+
+    Parameters
+    ----------
+    mus : (K,) float
+        Friction values of the curves.
+    curves : mapping of label to ((K,) float, color)
+        Q_mu of each grasp at ``mus`` and its colour.
+    surface : fgrasp.surfaces.Surface
+    grasps : mapping of label to ((3, 2) float, color)
+        Contact parameters (u, theta) of each grasp; drawn with cones of half-angle atan(mu).
+    path : str or path-like
+    mu : float
+        Friction coefficient of the drawn cones.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    The path, as given.
+    """
+    plt = _pyplot()
+    x = np.asarray(mus, dtype=float)
+    fig = plt.figure(figsize=(10, 4.2))
+    ax = fig.add_subplot(1, 2, 1)
+    for label, (q, color) in curves.items():
+        ax.plot(x, np.asarray(q, dtype=float), color=color, lw=1.5, label=label)
+    ax.set(xlabel=r"$\mu$", ylabel=r"$Q_\mu(g)$", xlim=(x.min(), x.max()))
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
+    ax3 = fig.add_subplot(1, 2, 2, projection="3d")
+    extra = [(np.asarray(g, dtype=float), c) for g, c in grasps.values()]
+    # Face the camera towards the mean contact direction, so that most contacts are in front.
+    mean = np.mean([surface.point(g).mean(axis=0) for g, _ in extra], axis=0) if extra else np.zeros(3)
+    azim = math.degrees(math.atan2(mean[1], mean[0])) if np.hypot(mean[0], mean[1]) > 1e-9 else -60.0
+    _draw(ax3, surface, None, None, mu, extra=extra, azim=azim)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
