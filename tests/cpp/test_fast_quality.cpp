@@ -2,10 +2,6 @@
 // random D(2), force-closed only, exactly and nearly degenerate; 2 to 6 contacts, l = 4..16,
 // with and without centre and torque scale.
 #include <catch2/catch.hpp>
-#include <CGAL/Cartesian_d.h>
-#include <CGAL/Convex_hull_d.h>
-#include <CGAL/Gmpq.h>
-
 #include <cmath>
 #include <map>
 #include <optional>
@@ -13,6 +9,7 @@
 #include <sstream>
 #include <vector>
 
+#include "exact_hull.hpp"
 #include "fgrasp/batch.hpp"
 #include "fgrasp/fast_quality.hpp"
 #include "fgrasp/tolerance.hpp"
@@ -22,36 +19,12 @@ using namespace fgrasp;
 
 namespace {
 
-// The exact referee for the rare cases where fast and qhull differ by more than 1e-9: CGAL's
-// d-D hull over rationals of the very same doubles (as in test_exact_oracle.cpp). Returns Q^
+// The exact referee for the rare cases where fast and qhull differ by more than 1e-9. Returns Q^
 // (nullopt if conv W is flat, where the qhull policy is the reference by definition).
 std::optional<double> exact_signed_quality(const Wrenches& w) {
-  using Kernel = CGAL::Cartesian_d<CGAL::Gmpq>;
-  using Hull = CGAL::Convex_hull_d<Kernel>;
-  Hull hull(6);
-  std::vector<CGAL::Gmpq> coords(6);
-  CGAL::Gmpq centroid[6];
-  for (Index i = 0; i < w.rows(); ++i) {
-    for (int k = 0; k < 6; ++k) {
-      coords[k] = CGAL::Gmpq(w(i, k));
-      centroid[k] += coords[k];
-    }
-    hull.insert(Kernel::Point_d(6, coords.begin(), coords.end()));
-  }
-  if (hull.current_dimension() < 6) return std::nullopt;
-  double best = HUGE_VAL;
-  for (auto f : hull.all_facets()) {
-    const auto h = hull.hyperplane_supporting(f);
-    CGAL::Gmpq at_centroid = h.coefficient(6) * CGAL::Gmpq(static_cast<int>(w.rows()));
-    double norm2 = 0.0;
-    for (int k = 0; k < 6; ++k) {
-      at_centroid += h.coefficient(k) * centroid[k];
-      norm2 += CGAL::to_double(h.coefficient(k)) * CGAL::to_double(h.coefficient(k));
-    }
-    best = std::min(best, CGAL::to_double(h.coefficient(6)) / std::sqrt(norm2) *
-                              (CGAL::sign(at_centroid) > 0 ? 1.0 : -1.0));
-  }
-  return best;
+  const test::Oracle o = test::exact_oracle(w);
+  if (o.dimension < 6) return std::nullopt;
+  return o.signed_quality;
 }
 
 struct Case {
