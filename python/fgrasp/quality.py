@@ -108,8 +108,13 @@ def quality(
     signed : bool
         Return ``Q^`` instead of ``Q``.
     method : {"auto", "qhull", "fast"}
-        ``"qhull"`` always hulls the wrenches with qhull (the reference); ``"fast"`` and
-        ``"auto"`` use the fast exact path where it can certify its answer.
+        ``"qhull"`` always hulls the wrenches with qhull (the reference). ``"auto"`` (default)
+        and ``"fast"`` answer from the first certificate that settles the case: the
+        contact-pair hyperplane or the minimum-norm point of ``conv W`` prove ``Q = 0``; an
+        expanding polytope proves ``Q`` of a force-closed grasp; a small certified 6-D hull
+        gives ``Q^`` when the origin is outside. What none certifies goes to qhull, so all three
+        agree to 1e-9 and share the tolerance policy. ``"auto"`` hands signed qualities of large
+        wrench sets (over 128 points, origin outside) to qhull, which scales better there.
     threads : int, optional
         OpenMP threads for a batch (default: all cores). Results do not depend on it.
 
