@@ -11,12 +11,14 @@ from fgrasp.experiments.base import Experiment
 from fgrasp.experiments.dirichlet import DIRICHLET_MODEL
 from fgrasp.experiments.generic import GENERIC_SENSITIVITY, GENERIC_STABILITY
 from fgrasp.experiments.surfaces import FIG1_TWISTED_TUBE, FIG5_SURFACES, SURFACE_STATISTICS
+from fgrasp.experiments.synthesis import SYNTHESIS_EXPERIMENTS
 
 EXPERIMENTS: tuple[Experiment, ...] = (
     GENERIC_STABILITY,
     GENERIC_SENSITIVITY,
     DIRICHLET_MODEL,
     FIG5_SURFACES, SURFACE_STATISTICS, FIG1_TWISTED_TUBE,  # Sec. IV-C and Fig. 1; Fig. 6 runs before Fig. 1 needs it
+    *SYNTHESIS_EXPERIMENTS,  # Sec. IV-D and IV-E: Figs. 7-10
 )
 
 
