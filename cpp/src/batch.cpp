@@ -11,6 +11,7 @@
 #endif
 
 #include "fgrasp/cone.hpp"
+#include "fgrasp/tolerance.hpp"
 
 namespace fgrasp {
 
@@ -23,6 +24,12 @@ const double* center_of(const GraspBatchView& b, Index g) {
 Vec3 center_vec(const GraspBatchView& b, Index g) {
   const double* c = center_of(b, g);
   return c ? Vec3(c[0], c[1], c[2]) : Vec3::Zero();
+}
+
+// A norm in [1 / kMaxMagnitude, kMaxMagnitude], computed without overflow (see tolerance.hpp).
+bool norm_in_range(const Eigen::Map<const Vec3>& v) {
+  const double norm = v.stableNorm();
+  return norm >= 1.0 / kMaxMagnitude && norm <= kMaxMagnitude;
 }
 
 [[noreturn]] void fail_at(const char* arg, Index g, Index i, const char* what) {
@@ -41,28 +48,36 @@ void validate(const GraspBatchView& b, const std::vector<double>& mus,
     throw std::invalid_argument("contacts: a grasp needs at least one contact");
   const Index m = b.contacts_per_grasp;
   for (Index g = 0; g < b.count; ++g) {
+    if (!(b.shared_center && g > 0)) {
+      const double* z = center_of(b, g);
+      if (z && !(Eigen::Map<const Vec3>(z).cwiseAbs().maxCoeff() <= kMaxMagnitude)) {
+        std::ostringstream s;
+        s << "center: grasp " << g << " contains NaN or inf or is beyond the accepted magnitude 1e50";
+        throw std::invalid_argument(s.str());
+      }
+    }
     for (Index i = 0; i < m; ++i) {
       const double* c = b.contacts + 3 * (g * m + i);
       const double* n = b.normals + 3 * (g * m + i);
-      if (!(std::isfinite(c[0]) && std::isfinite(c[1]) && std::isfinite(c[2])))
-        fail_at("contacts", g, i, "contains NaN or inf");
+      const Eigen::Map<const Vec3> cv(c);
+      if (!cv.allFinite()) fail_at("contacts", g, i, "contains NaN or inf");
+      if (cv.cwiseAbs().maxCoeff() > kMaxMagnitude)
+        fail_at("contacts", g, i, "is beyond the accepted magnitude 1e50");
+      const double* z = center_of(b, g);
+      if (z && (cv - Eigen::Map<const Vec3>(z)).cwiseAbs().maxCoeff() * options.torque_scale >
+                   kMaxMagnitude)
+        fail_at("contacts", g, i, "has a lever arm (c - center) * torque_scale beyond 1e50");
       const Eigen::Map<const Vec3> nv(n);
       if (!nv.allFinite()) fail_at("normals", g, i, "contains NaN or inf");
-      if (nv.norm() == 0.0) fail_at("normals", g, i, "is a zero normal");
+      if (nv.stableNorm() == 0.0) fail_at("normals", g, i, "is a zero normal");
+      if (!norm_in_range(nv)) fail_at("normals", g, i, "has a norm outside [1e-50, 1e50]");
       if (b.tangents) {
         const Eigen::Map<const Vec3> t(b.tangents + 3 * (g * m + i));
         if (!t.allFinite()) fail_at("tangents", g, i, "contains NaN or inf");
+        if (!norm_in_range(t)) fail_at("tangents", g, i, "has a norm outside [1e-50, 1e50]");
         const Vec3 u = nv.normalized();
         if (!((t - t.dot(u) * u).norm() > 1e-9 * t.norm()))
           fail_at("tangents", g, i, "is zero or parallel to its normal");
-      }
-    }
-    if (!(b.shared_center && g > 0)) {
-      const double* z = center_of(b, g);
-      if (z && !(std::isfinite(z[0]) && std::isfinite(z[1]) && std::isfinite(z[2]))) {
-        std::ostringstream s;
-        s << "center: grasp " << g << " contains NaN or inf";
-        throw std::invalid_argument(s.str());
       }
     }
   }

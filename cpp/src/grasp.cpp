@@ -6,6 +6,7 @@
 
 #include "fgrasp/batch.hpp"
 #include "fgrasp/cone.hpp"
+#include "fgrasp/tolerance.hpp"
 
 namespace fgrasp {
 
@@ -14,9 +15,9 @@ namespace {
 }  // namespace
 
 void validate_mu(double mu) {
-  if (!std::isfinite(mu) || mu < 0.0) {
+  if (!std::isfinite(mu) || mu < 0.0 || mu > kMaxMagnitude) {
     std::ostringstream s;
-    s << "mu: friction coefficients must be finite and >= 0, got " << mu;
+    s << "mu: friction coefficients must be finite, >= 0 and <= " << kMaxMagnitude << ", got " << mu;
     fail(s.str());
   }
 }
@@ -27,9 +28,11 @@ void validate(const WrenchOptions& options) {
     s << "edges: a linearised cone needs at least 3 edges, got " << options.edges;
     fail(s.str());
   }
-  if (!std::isfinite(options.torque_scale) || options.torque_scale <= 0.0) {
+  if (!std::isfinite(options.torque_scale) || options.torque_scale <= 0.0 ||
+      options.torque_scale > kMaxMagnitude) {
     std::ostringstream s;
-    s << "torque_scale: must be finite and > 0, got " << options.torque_scale;
+    s << "torque_scale: must be finite, > 0 and <= " << kMaxMagnitude << ", got "
+      << options.torque_scale;
     fail(s.str());
   }
 }

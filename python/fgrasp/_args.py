@@ -44,7 +44,7 @@ def grasp_args(contacts, normals, center=None, tangents=None) -> GraspArgs:
         n = n[None]
     if n.shape != c.shape:
         raise ValueError(f"normals: expected shape {c.shape[1:] if single else c.shape}, got {n.shape}")
-    if n.size and np.any(np.linalg.norm(n, axis=-1) == 0):
+    if n.size and np.any(np.all(n == 0, axis=-1)):
         raise ValueError("normals: contains a zero normal")
     t = None
     if tangents is not None:

@@ -21,6 +21,7 @@ import numpy.typing as npt
 
 from fgrasp._args import GraspArgs, grasp_args, mu_values
 from fgrasp.quality import _batch
+from fgrasp.tolerances import MAX_MAGNITUDE
 
 __all__ = ["sensitivity", "phi", "min_friction", "friction_grid", "first_stable_index"]
 
@@ -35,8 +36,9 @@ def friction_grid(a: float = 0.2, b: float = 1.0, n: int = 20) -> np.ndarray:
 
 def _grid_args(a, b, n) -> tuple[float, float, int]:
     for name, v in (("a", a), ("b", b)):
-        if not isinstance(v, (int, float, np.integer, np.floating)) or not np.isfinite(v) or v < 0:
-            raise ValueError(f"{name}: expected a finite friction value >= 0, got {v!r}")
+        if (not isinstance(v, (int, float, np.integer, np.floating)) or not np.isfinite(v) or v < 0
+                or v > MAX_MAGNITUDE):
+            raise ValueError(f"{name}: expected a friction value in [0, {MAX_MAGNITUDE:g}], got {v!r}")
     if not b > a:
         raise ValueError(f"b: the interval [a, b] needs b > a, got a = {a}, b = {b}")
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
@@ -268,8 +270,8 @@ def min_friction(
         ``0.0`` if force-closed without friction, ``inf`` if not force-closed at ``mu_max``.
     """
     mu_max = float(mu_max) if isinstance(mu_max, (int, float, np.integer, np.floating)) else np.nan
-    if not np.isfinite(mu_max) or mu_max <= 0:
-        raise ValueError(f"mu_max: expected a finite value > 0, got {mu_max!r}")
+    if not np.isfinite(mu_max) or mu_max <= 0 or mu_max > MAX_MAGNITUDE:
+        raise ValueError(f"mu_max: expected a value in (0, {MAX_MAGNITUDE:g}], got {mu_max!r}")
     if not isinstance(tol, (int, float, np.floating)) or not np.isfinite(tol) or tol <= 0:
         raise ValueError(f"tol: expected a finite value > 0, got {tol!r}")
     geometry, options = _split_kw(kw)

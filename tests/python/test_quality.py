@@ -173,6 +173,13 @@ def test_degenerate_sets_have_defined_results(rng, capfd):
         (dict(torque_scale=0.0), "torque_scale"),
         (dict(threads=0), "threads"),
         (dict(contacts="abc"), "contacts"),
+        (dict(mu=1e200), "mu"),
+        (dict(contacts=np.full((3, 3), 1e200)), "contacts"),
+        (dict(torque_scale=1e200), "torque_scale"),
+        (dict(normals=np.full((3, 3), 1e200)), "normals"),
+        (dict(normals=np.full((3, 3), 1e-200)), "normals"),
+        (dict(center=[1e200, 0, 0]), "center"),
+        (dict(tangents=np.full((3, 3), 1e-300)), "tangents"),
     ],
 )
 def test_bad_input_raises_value_error_naming_the_argument(kwargs, name):

@@ -96,6 +96,10 @@ def test_bad_arguments_raise_value_error_naming_them(grasps):
         fgrasp.sensitivity(c[0], n[0], signed=True)
     with pytest.raises(ValueError, match="^mu_max"):
         fgrasp.min_friction(c[0], n[0], mu_max=-1)
+    with pytest.raises(ValueError, match="^mu_max"):
+        fgrasp.min_friction(c[0], n[0], mu_max=1e300)
+    with pytest.raises(ValueError, match="^b"):
+        fgrasp.sensitivity(c[0], n[0], 0.2, 1e300)
     with pytest.raises(ValueError, match="^tol"):
         fgrasp.min_friction(c[0], n[0], tol=0)
     with pytest.raises(ValueError, match="^mu"):

@@ -17,6 +17,12 @@ inline constexpr double kQualityRelTol = 1e-10;
 /// treated as lower-dimensional (one or two contacts, repeated or collinear contacts).
 inline constexpr double kRankRelTol = 1e-9;
 
+/// Largest magnitude accepted for friction values, torque scales, contact coordinates and lever
+/// arms, and the range [1 / kMaxMagnitude, kMaxMagnitude] for the norms of normals and tangents.
+/// Beyond it squared norms and hull determinants would overflow or underflow in doubles and the
+/// quality would be silently wrong, so such input is rejected instead (std::invalid_argument).
+inline constexpr double kMaxMagnitude = 1e50;
+
 /// Absolute tolerance band for a wrench set: kQualityRelTol * max(1, max row norm).
 /// The floor of 1 keeps the band meaningful for tiny wrench sets (forces have unit normal
 /// component, so |w| >= 1 always holds for wrenches built by fgrasp anyway).
