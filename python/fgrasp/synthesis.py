@@ -500,8 +500,8 @@ def _pack(uv, trajectory, values):
 # -- the paper's procedures ------------------------------------------------------------------
 def ascend(surface: Surface, uv: npt.ArrayLike, mu: float, *, steps: int, delta: float,
            h: float = FD_STEP, rule: str = "normalized", scheme: str = "forward",
-           return_trajectory: bool = False,
-           return_values: bool = False, progress: bool | str = False, **kw):
+           return_trajectory: bool = False, return_values: bool = False,
+           progress: bool | str = False, **kw):
     """Plain gradient ascent of ``F_mu`` (the baseline of Sec. IV-E: ``F_0.2``, 200 steps, 0.05).
 
     Parameters
@@ -511,7 +511,7 @@ def ascend(surface: Surface, uv: npt.ArrayLike, mu: float, *, steps: int, delta:
         Starting grasps (u, theta), u in [0, 1].
     mu : float
         Friction coefficient of ``F_mu``.
-    steps, delta, h, rule, return_trajectory, return_values, progress
+    steps, delta, h, rule, scheme, return_trajectory, return_values, progress
         As in `gradient_ascent`.
     **kw
         ``edges``, ``torque_scale``, ``method``, ``threads`` of `fgrasp.quality`.
@@ -531,8 +531,8 @@ def ascend(surface: Surface, uv: npt.ArrayLike, mu: float, *, steps: int, delta:
 def ascend_phi(surface: Surface, uv: npt.ArrayLike, *, mu: float = 0.6, a: float = 0.2,
                b: float = 1.0, n: int = 20, steps: int = 200, delta: float = 0.002,
                h: float = FD_STEP, rule: str = "normalized", scheme: str = "forward",
-           return_trajectory: bool = False,
-               return_values: bool = False, progress: bool | str = False, **kw):
+               return_trajectory: bool = False, return_values: bool = False,
+               progress: bool | str = False, **kw):
     """Fixed-step gradient ascent of ``H^n_{a,b,mu}`` = ``Phi`` (Sec. IV-D, Figs. 7-9).
 
     The paper gives no step size for this experiment.  Default ``delta = 0.002``: ``Phi`` has
@@ -550,7 +550,7 @@ def ascend_phi(surface: Surface, uv: npt.ArrayLike, *, mu: float = 0.6, a: float
         which ascent does not move).
     mu, a, b, n
         Of ``Phi``; the paper's 0.6, 0.2, 1.0, 20.
-    steps, delta, h, rule, return_trajectory, return_values, progress
+    steps, delta, h, rule, scheme, return_trajectory, return_values, progress
         As in `gradient_ascent`.
     **kw
         ``edges``, ``torque_scale``, ``method``, ``threads`` of `fgrasp.quality`.
