@@ -20,6 +20,7 @@ constexpr double kConvergeRel = 1e-12;  // EPA stops when no point is further be
 constexpr double kCheckRel = 1e-11;     // the hull certificate: every point beneath every facet
 constexpr double kOriginRel = 1e-14;    // the minimum-norm point has reached the origin
 constexpr int kMaxEpaSteps = 512;
+constexpr int kMaxShortcutPoints = 4096;
 
 double wrench_scale(const Wrenches& w) {
   double s = 0.0;
@@ -126,6 +127,66 @@ EpaOutcome expand(detail::Polytope6& poly, const Wrenches& w, double converge, b
   return out;
 }
 
+// The shortcut of hull_min_offset (see there); poly must have been reset on w.
+bool facet_at_min_norm_point(const detail::Polytope6& poly, const Wrenches& w, double scale,
+                             double& q) {
+  const Index n = w.rows();
+  const detail::MinNormPoint mn = detail::min_norm_point(w, -HUGE_VAL);  // to convergence
+  if (mn.kind != detail::MinNormPoint::Kind::Touching) return false;
+  const double nx = mn.x.norm();
+  const double check = kCheckRel * scale;
+  if (!(nx > 1e3 * check)) return false;
+  const Vec6 u = mn.x / nx;
+  // Candidates: the points on the supporting hyperplane <u, .> = |x| (up to the slack).
+  int cand[kMaxShortcutPoints];
+  int nc = 0;
+  for (Index i = 0; i < n && nc < kMaxShortcutPoints; ++i)
+    if (w.row(i).dot(u) - nx <= check) cand[nc++] = static_cast<int>(i);
+  if (nc < 6) return false;
+  // Greedy: start from the candidate farthest from x, then repeatedly the one farthest from
+  // the affine hull so far; every residual must stay above the flatness threshold.
+  const double thick = 36.0 * std::sqrt(static_cast<double>(n)) * kRankRelTol * scale;
+  std::array<int, 6> v;
+  Eigen::Matrix<double, 6, 5> basis;
+  Vec6 origin = Vec6::Zero();
+  for (int t = 0; t < 6; ++t) {
+    double best = -1.0;
+    int pick = -1;
+    Vec6 best_r;
+    for (int c = 0; c < nc; ++c) {
+      const int i = cand[c];
+      if (std::find(v.begin(), v.begin() + t, i) != v.begin() + t) continue;
+      Vec6 r = w.row(i).transpose() - (t == 0 ? mn.x : origin);
+      for (int pass = 0; pass < 2; ++pass)
+        for (int b = 0; b < t - 1; ++b) r -= basis.col(b).dot(r) * basis.col(b);
+      const double d = r.squaredNorm();
+      if (d > best) {
+        best = d;
+        pick = i;
+        best_r = r;
+      }
+    }
+    if (pick < 0) return false;
+    v[t] = pick;
+    if (t == 0) {
+      origin = w.row(pick).transpose();
+    } else {
+      const double d = std::sqrt(best);
+      if (!(d > thick)) return false;
+      basis.col(t - 1) = best_r / d;
+    }
+  }
+  detail::Polytope6::Facet f;
+  if (!poly.plane_through(v, f)) return false;
+  for (Index i = 0; i < n; ++i)
+    if (!(poly.distance(f, static_cast<int>(i)) <= check)) return false;
+  for (int k = 0; k < 6; ++k)
+    if (!(std::abs(poly.distance(f, v[k])) <= check)) return false;
+  if (!(f.offset <= -nx + check)) return false;
+  q = f.offset;
+  return true;
+}
+
 // The full hull of W for min_j lambda_j; false if it cannot be built and certified.
 bool hull_min_offset(detail::Polytope6& poly, const Wrenches& w, double scale, double& q,
                      int& facets) {
@@ -149,6 +210,19 @@ bool hull_min_offset(detail::Polytope6& poly, const Wrenches& w, double scale, d
   // the largest is <= 2 sqrt(n) max|w|: thinner simplices go to qhull, which decides.
   if (!(min_height > 36.0 * std::sqrt(static_cast<double>(n)) * kRankRelTol * scale))
     return false;
+  // Shortcut: the minimum-norm point x of conv W (Wolfe, run to convergence) gives the lower
+  // bound Q^ >= -dist(0, conv W) >= -|x| (every facet has some point of conv W beneath it, the
+  // nearest one at distance dist(0, conv W) <= |x| since x is in conv W). If the points of W on
+  // the hyperplane <u, .> = |x| (u = x / |x|) contain a robustly affinely independent 6-set, the
+  // hyperplane through it is certified as a facet of conv W with the same per-facet test the
+  // full hull applies below (all of W beneath it, its vertices on it, elimination pivots not
+  // thin), so Q^ <= lambda. With lambda <= -|x| + kCheckRel * scale, Q^ = lambda within the
+  // certificate slack, and the hull is not needed. Otherwise (x on a lower-dimensional face,
+  // where Q^ > -|x|) the full hull decides.
+  if (facet_at_min_norm_point(poly, w, scale, q)) {
+    facets = 1;
+    return true;
+  }
   if (!poly.build_hull()) return false;
   // Certificate (Mehlhorn et al., "Checking geometric programs"): the complex is closed (every
   // ridge has two facets, checked on insertion), every facet passes through its own vertices and
@@ -158,28 +232,43 @@ bool hull_min_offset(detail::Polytope6& poly, const Wrenches& w, double scale, d
   // exactly conv W's facet hyperplanes.
   const double check = kCheckRel * scale;
   const auto& all = poly.facets();
-  thread_local std::vector<char> is_vertex;
-  thread_local std::vector<int> others;
-  is_vertex.assign(n, 0);
-  for (int v : poly.vertices()) is_vertex[v] = 1;
-  others.clear();
+  // Every point against every facet, not only the non-vertices: this subsumes the local
+  // convexity test (the vertex opposite a ridge is a point of W) and is stricter than it. The
+  // points are stored by coordinate so that the distances of one facet to all points are one
+  // contiguous, vectorisable loop; the summation order is that of Polytope6::distance, so the
+  // values are bit-identical to it.
+  thread_local std::vector<double> xt, dist;
+  xt.resize(6 * static_cast<size_t>(n));
+  dist.resize(static_cast<size_t>(n));
   for (Index i = 0; i < n; ++i)
-    if (!is_vertex[i]) others.push_back(static_cast<int>(i));
+    for (int c = 0; c < 6; ++c) xt[c * n + i] = w(i, c);
+  const double* x0 = xt.data();
+  const double *x1 = x0 + n, *x2 = x1 + n, *x3 = x2 + n, *x4 = x3 + n, *x5 = x4 + n;
+  double* d = dist.data();
   int nearest = -1;
   for (int f = 0; f < static_cast<int>(all.size()); ++f) {
-    if (!all[f].alive) continue;
-    for (int k = 0; k < 6; ++k) {
-      const double own = poly.distance(all[f], all[f].v[k]);
-      if (!(std::abs(own) <= check)) return false;
-      const auto& g = all[all[f].nb[k]];
-      int opposite = -1;
-      for (int j = 0; j < 6; ++j)
-        if (g.nb[j] == f) opposite = g.v[j];
-      if (opposite < 0 || !(poly.distance(all[f], opposite) <= check)) return false;
+    const auto& F = all[f];
+    if (!F.alive) continue;
+    const double n0 = F.normal[0], n1 = F.normal[1], n2 = F.normal[2], n3 = F.normal[3],
+                 n4 = F.normal[4], n5 = F.normal[5], off = -F.offset;
+    double above = 0.0;  // counts the points not beneath (NaN included), branch-free
+    for (Index i = 0; i < n; ++i) {
+      const double di =
+          off + n0 * x0[i] + n1 * x1[i] + n2 * x2[i] + n3 * x3[i] + n4 * x4[i] + n5 * x5[i];
+      d[i] = di;
+      above += di <= check ? 0.0 : 1.0;
     }
-    for (int i : others)
-      if (!(poly.distance(all[f], i) <= check)) return false;
-    if (nearest < 0 || all[f].offset < all[nearest].offset) nearest = f;
+    int bad = above != 0.0;
+    for (int k = 0; k < 6; ++k) bad |= !(d[F.v[k]] >= -check);
+    if (bad) return false;
+    // The adjacency is symmetric (the ridge table also checked that every ridge has two facets).
+    for (int k = 0; k < 6; ++k) {
+      const auto& g = all[F.nb[k]];
+      int back = 0;
+      for (int j = 0; j < 6; ++j) back += g.nb[j] == f;
+      if (back != 1 || !g.alive) return false;
+    }
+    if (nearest < 0 || F.offset < all[nearest].offset) nearest = f;
   }
   if (nearest < 0 || !poly.refine(nearest)) return false;
   for (Index i = 0; i < n; ++i)

@@ -174,23 +174,24 @@ bool Polytope6::reset(const double* points, Index count, const int* simplex, dou
 }
 
 bool Polytope6::link(std::uint64_t key, int code) {
-  const size_t mask = table_key_.size() - 1;
+  const size_t mask = table_.size() - 1;
   size_t h = static_cast<size_t>((key * 0x9E3779B97F4A7C15ull) >> table_shift_);
   for (;; h = (h + 1) & mask) {
-    if (table_stamp_[h] != stamp_) {
-      table_stamp_[h] = stamp_;
-      table_key_[h] = key;
-      table_code_[h] = code;
+    Slot& slot = table_[h];
+    if (slot.stamp != stamp_) {
+      slot.stamp = stamp_;
+      slot.key = key;
+      slot.code = code;
       ++pending_;
       return true;
     }
-    if (table_key_[h] != key) continue;
-    const int other = table_code_[h];
+    if (slot.key != key) continue;
+    const int other = slot.code;
     if (other < 0) return false;  // a third facet on one ridge: the horizon is no sphere
     const int a = code / 8, ja = code % 8, b = other / 8, jb = other % 8;
     facets_[a].nb[ja] = b;
     facets_[b].nb[jb] = a;
-    table_code_[h] = -1;
+    slot.code = -1;
     --pending_;
     return true;
   }
@@ -207,16 +208,14 @@ Polytope6::Insert Polytope6::cone(int p) {
     for (int k = 0; k < 6; ++k) horizon += visible_mark_[facets_[f].nb[k]] ? 0 : 1;
   size_t cap = 64;
   while (cap < 12 * horizon) cap *= 2;
-  if (table_key_.size() < cap) {
+  if (table_.size() < cap) {
     table_shift_ = 64;
     for (size_t c = cap; c > 1; c /= 2) --table_shift_;
-    table_key_.assign(cap, 0);
-    table_code_.assign(cap, 0);
-    table_stamp_.assign(cap, 0);
+    table_.assign(cap, Slot{0, 0, 0u});
     stamp_ = 0;
   }
   if (++stamp_ == 0) {  // wrapped: forget every old stamp
-    std::fill(table_stamp_.begin(), table_stamp_.end(), 0u);
+    for (Slot& slot : table_) slot.stamp = 0u;
     stamp_ = 1;
   }
   pending_ = 0;
@@ -237,7 +236,9 @@ Polytope6::Insert Polytope6::cone(int p) {
       nf.nb = vis.nb;
       nf.nb[k] = g;
       nf.alive = true;
-      if (!pencil_plane(nf, vis, dist_[f], hid, distance(hid, p))) return fail();
+      // dist_[g] is p's distance from g, stored by the caller for every facet next to a
+      // visible one (insert: all facets; build_hull: its walk), so not recomputed here.
+      if (!pencil_plane(nf, vis, dist_[f], hid, dist_[g])) return fail();
       visible_mark_[id] = 0;
       outside_head_[id] = -1;
       new_facets_.push_back(id);
@@ -271,10 +272,10 @@ Polytope6::Insert Polytope6::insert(int p) {
   for (int f = 0; f < static_cast<int>(facets_.size()); ++f) {
     if (!facets_[f].alive) continue;
     const double d = distance(facets_[f], p);
+    dist_[f] = d;
     if (d > eps_) {
       visible_.push_back(f);
       visible_mark_[f] = 1;
-      dist_[f] = d;
     }
   }
   if (visible_.empty()) return Insert::Inside;
@@ -283,7 +284,8 @@ Polytope6::Insert Polytope6::insert(int p) {
 
 bool Polytope6::build_hull() {
   next_point_.assign(count_, -1);
-  std::vector<char> is_vertex(count_, 0);
+  std::vector<char>& is_vertex = is_vertex_;
+  is_vertex.assign(count_, 0);
   for (int v : vertices_) is_vertex[v] = 1;
   // The first facet that q is beyond takes it (qhull's default too): any will do for
   // correctness, and most orphans are settled after a few distances.
@@ -302,7 +304,7 @@ bool Polytope6::build_hull() {
     for (int q = 0; q < static_cast<int>(count_); ++q)
       if (!is_vertex[q]) assign(q, first, 7);
   }
-  std::vector<int> queue, orphans;
+  std::vector<int>& orphans = orphans_;
   for (;;) {
     int seed = -1;
     for (int f = 0; f < static_cast<int>(facets_.size()) && seed < 0; ++f)
@@ -328,9 +330,9 @@ bool Polytope6::build_hull() {
         const int g = facets_[visible_[i]].nb[k];
         if (visible_mark_[g]) continue;
         const double d = distance(facets_[g], p);
+        dist_[g] = d;  // also for the hidden neighbours: cone() reads them
         if (d > eps_) {
           visible_mark_[g] = 1;
-          dist_[g] = d;
           visible_.push_back(g);
         }
       }

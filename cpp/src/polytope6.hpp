@@ -48,6 +48,16 @@ class Polytope6 {
   /// Recomputes facet f's hyperplane from its vertices (elimination, not the pencil update).
   bool refine(int f) { return make_plane(facets_[f]); }
 
+  /// The hyperplane through the 6 given points, oriented and checked exactly as a facet of this
+  /// polytope is (after reset): false if the simplex is too thin or the interior point is not
+  /// clearly beneath it.
+  bool plane_through(const std::array<int, 6>& v, Facet& out) const {
+    out.v = v;
+    out.nb.fill(-1);
+    out.alive = false;
+    return make_plane(out);
+  }
+
   const std::vector<Facet>& facets() const { return facets_; }
   int alive() const { return alive_; }
   const std::vector<int>& vertices() const { return vertices_; }
@@ -85,14 +95,20 @@ class Polytope6 {
   std::vector<double> dist_;            // distance of the point being added, per facet
   std::vector<int> new_facets_;
   // Ridge matching: open addressing keyed by the packed ridge, stamped per insertion.
-  std::vector<std::uint64_t> table_key_;
-  std::vector<int> table_code_;
-  std::vector<unsigned> table_stamp_;
+  // One 16-byte slot per entry (key, code and stamp together: one cache line per probe).
+  struct Slot {
+    std::uint64_t key;
+    int code;
+    unsigned stamp;
+  };
+  std::vector<Slot> table_;
   unsigned stamp_ = 0;
   int table_shift_ = 58;
   int pending_ = 0;                     // ridges seen once so far
   // Quickhull outside sets: a singly linked list of points per facet.
   std::vector<int> outside_head_, next_point_;
+  std::vector<char> is_vertex_;         // build_hull's work buffers, kept to reuse their memory
+  std::vector<int> orphans_;
   std::vector<int> vertices_;
   int alive_ = 0;
 };

@@ -270,6 +270,35 @@ TEST_CASE("the early rejects fire on the grasps they should, and only with Q = 0
   CHECK(separated > 1800);
 }
 
+TEST_CASE("the signed hull's shortcut: a facet at the minimum-norm point gives Q^ = -|x|") {
+  // Want::Signed with the origin outside: when the nearest point of conv W lies on a facet, that
+  // facet alone is certified (Solver::Hull with facets == 1) and Q^ = -dist(0, conv W).
+  std::mt19937_64 rng(308);
+  int shortcut = 0, full = 0;
+  for (int k = 0; k < 1500; ++k) {
+    const Grasp g = test::random_grasp(rng, 3);
+    const Wrenches w = wrench_points(g, 0.6);
+    const ContactLayout layout{g.contacts.data(), 3, 8};
+    const auto r = fast_quality(w, Want::Signed, layout);
+    if (!r || r->solver != Solver::Hull) continue;
+    const QualityResult ref = quality_qhull(w);
+    const double scale = std::max(1.0, w.rowwise().norm().maxCoeff());
+    REQUIRE(std::abs(r->signed_quality - ref.signed_quality) <= 1e-11 * scale);
+    if (r->facets == 1) {
+      ++shortcut;
+      const auto mn = detail::min_norm_point(w, -HUGE_VAL);
+      REQUIRE(std::abs(r->signed_quality + mn.x.norm()) <= 1e-11 * scale);
+    } else {
+      ++full;
+      // Only the full hull answers when Q^ is above -|x|; it must never be below it.
+      const auto mn = detail::min_norm_point(w, -HUGE_VAL);
+      CHECK(r->signed_quality >= -mn.x.norm() - 1e-11 * scale);
+    }
+  }
+  CHECK(shortcut > 100);
+  CHECK(full > 100);
+}
+
 TEST_CASE("fast batches are bit-identical for 1 and 2 threads") {
   std::mt19937_64 rng(306);
   std::vector<double> contacts, normals;

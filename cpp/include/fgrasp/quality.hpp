@@ -30,7 +30,9 @@ struct QualityResult {
   bool force_closed = false;    ///< Q^ > quality_tolerance(W)
   int facets = 0;               ///< facets of the hull (0 for Flat / Failed); for Solver::Epa
                                 ///< the facets of the inner polytope, for Solver::Hull the
-                                ///< simplicial facets (qhull's Q0 facets are simplicial too)
+                                ///< simplicial facets (qhull's Q0 facets are simplicial too),
+                                ///< or 1 where the facet through the nearest point of conv W
+                                ///< settled Q^ without the full hull (fast_quality.hpp)
   HullStatus status = HullStatus::Full;
   Solver solver = Solver::Qhull;  ///< which computation answered
 };
