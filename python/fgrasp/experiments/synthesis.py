@@ -381,9 +381,8 @@ def _alg1_report(p: dict, r: Result, ctx: Context) -> str:
         f"ascent steps of F_mu each; baseline: {p['plain_steps']} steps on F_{p['mu_end']}; both with fixed-length "
         f"steps delta = {p['delta']} in (u, theta) (see `fgrasp.synthesis`)."
         + (" **Reduced sizes (quick scale)**: fewer runs and steps than the paper's 10 runs, N = 50, M = 40, "
-           "200 baseline steps, so these shares need not match paper-size runs (one run per surface at the "
-           "paper's N, M and 200 baseline steps, in bench/RESULTS.md, gave Algorithm 1 65.8 % / 39.2 % and the "
-           "baseline 51.7 % / 24.2 % on bottle / box)." if reduced else ""),
+           "200 baseline steps, so these shares need not match paper-size runs (bench/RESULTS.md has one "
+           "run per surface at the paper's sizes; `--scale paper` runs all ten)." if reduced else ""),
         "",
         f"![Fig. 10](figures/{fig.name})",
         "",
