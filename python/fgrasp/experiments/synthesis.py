@@ -392,8 +392,9 @@ def _alg1_report(p: dict, r: Result, ctx: Context) -> str:
         "is the paper's claim and what to check. The exact shares depend on the surfaces (closed-form "
         "stand-ins for the paper's unpublished ones: the box's flat faces and thin rim leave few triples "
         "that can be force-closed at mu = 0.2), on the reading of \"fixed step size\" (we move a fixed length "
-        "delta per step; a raw step delta * gradient, with |grad F_mu| between about 0.15 and 8 here, moves 0.15-8 times as far; in a reduced trial, N = M = 10, it "
-        "gave Algorithm 1 53 % instead of 71 % on the bottle and the baseline 33 % instead of 14 % on the box), "
+        "delta per step; a raw step delta * gradient, with |grad F_mu| between about 0.15 and 8 here, moves "
+        "0.15-8 times as far and changes these shares visibly: compare with `--set "
+        "fig10_algorithm1.rule=gradient`), "
         "and, with 120 grasps per run, on sampling noise of about +-4 points per run.",
     ])
 
