@@ -82,17 +82,6 @@ Method method_of(const std::string& s) {
 Want want_of(const std::string& s) {
   return s == "signed" ? Want::Signed : s == "force_closure" ? Want::ForceClosure : Want::Quality;
 }
-const char* solver_name(Solver s) {
-  switch (s) {
-    case Solver::Qhull: return "qhull";
-    case Solver::Flat: return "flat";
-    case Solver::PairTest: return "pair";
-    case Solver::MinNorm: return "min-norm";
-    case Solver::Epa: return "epa";
-    case Solver::Hull: return "hull";
-  }
-  return "?";
-}
 
 double time_batch(const GraspBatchView& view, const Args& a, Method method, Want want,
                   int threads, MatrixRM& out) {
@@ -174,7 +163,7 @@ int main(int argc, char** argv) {
               facets / a.grasps);
   std::printf("answered by (%s):", a.method.c_str());
   for (const auto& [s, count] : solvers)
-    std::printf(" %s %.2f %%", solver_name(s), 100.0 * count / a.grasps);
+    std::printf(" %s %.2f %%", to_string(s), 100.0 * count / a.grasps);
   std::printf("\n");
 
   MatrixRM base, cand;

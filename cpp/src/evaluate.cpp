@@ -22,6 +22,18 @@ QualityResult for_want(QualityResult r, Want want) {
 }
 }  // namespace
 
+const char* to_string(Solver s) {
+  switch (s) {
+    case Solver::Qhull: return "qhull";
+    case Solver::Flat: return "flat";
+    case Solver::PairTest: return "pair";
+    case Solver::MinNorm: return "min-norm";
+    case Solver::Epa: return "epa";
+    case Solver::Hull: return "hull";
+  }
+  return "?";
+}
+
 QualityResult evaluate(const Wrenches& w, Method method, Want want, const ContactLayout& layout) {
   if (method == Method::Qhull) return for_want(quality_qhull(w), want);
   const Index hull_points = method == Method::Auto ? kAutoHullPoints : Index{4095};

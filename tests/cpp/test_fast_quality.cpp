@@ -41,17 +41,6 @@ struct Tally {
   std::vector<std::string> failures;
 };
 
-const char* solver_name(Solver s) {
-  switch (s) {
-    case Solver::Qhull: return "qhull";
-    case Solver::Flat: return "flat";
-    case Solver::PairTest: return "pair";
-    case Solver::MinNorm: return "min-norm";
-    case Solver::Epa: return "epa";
-    case Solver::Hull: return "hull";
-  }
-  return "?";
-}
 
 // Compares every fast method and want with the qhull oracle on one case.
 void compare(const Case& c, Tally& t) {
@@ -112,8 +101,8 @@ void compare(const Case& c, Tally& t) {
       m << "m=" << c.grasp.contacts.rows() << " l=" << c.options.edges << " mu=" << c.mu
         << " scale=" << c.options.torque_scale << " qhull Q^=" << ref.signed_quality
         << " exact Q^=" << (exact ? *exact : NAN) << " fast Q^=" << s.signed_quality << " ("
-        << solver_name(s.solver) << ") Q=" << q.quality << " (" << solver_name(q.solver)
-        << ") fc=" << f.force_closed << " (" << solver_name(f.solver)
+        << to_string(s.solver) << ") Q=" << q.quality << " (" << to_string(q.solver)
+        << ") fc=" << f.force_closed << " (" << to_string(f.solver)
         << ") plain=" << plain.signed_quality;
       t.failures.push_back(m.str());
     }
@@ -126,7 +115,7 @@ void report(const Tally& t, const char* name) {
     << t.worst_signed << ", worst |dQ| " << t.worst_quality << ", in-band fc differences "
     << t.band_disagreements << ", qhull off by > 1e-9 from the exact hull (fast exact) "
     << t.qhull_off << "; Want::Signed answered by";
-  for (const auto& [s, count] : t.solvers) m << " " << solver_name(s) << " " << count;
+  for (const auto& [s, count] : t.solvers) m << " " << to_string(s) << " " << count;
   INFO(m.str());
   for (size_t i = 0; i < std::min<size_t>(t.failures.size(), 5); ++i) UNSCOPED_INFO(t.failures[i]);
   CHECK(t.failures.empty());

@@ -23,6 +23,9 @@ enum class Solver {
   Hull,      ///< the fast path's own certified 6-D hull gave Q^ = min_j lambda_j
 };
 
+/// A short name of a solver ("qhull", "flat", "pair", "min-norm", "epa", "hull").
+const char* to_string(Solver solver);
+
 /// The quality of one wrench set.
 struct QualityResult {
   double signed_quality = 0.0;  ///< Q^ = min_j lambda_j (snapped to 0 inside the tolerance band)
