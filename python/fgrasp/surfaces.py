@@ -520,6 +520,18 @@ def _ipow(x: FloatArray, n: int) -> FloatArray:
     return result
 
 
+def _revolution(parts, a: float, b: float, name: str) -> Surface:
+    """A surface of revolution from ``parts(u) -> (f, f_u)``, independent of theta."""
+    return Surface(
+        lambda u, t: parts(u)[0] + 0.0 * t,
+        a,
+        b,
+        f_u=lambda u, t: parts(u)[1] + 0.0 * t,
+        f_theta=lambda u, t: np.zeros(np.broadcast(u, t).shape),
+        name=name,
+    )
+
+
 def bottle() -> Surface:
     """S1, the wine bottle of Fig. 5 (top left): a surface of revolution, open at both ends.
 
@@ -535,14 +547,7 @@ def bottle() -> Surface:
         g, dg = _bump((1.0 - u) / wl)
         return rn + (rb - rn) * s + lip * g, -(rb - rn) * ds / w - lip * dg / wl
 
-    return Surface(
-        lambda u, t: parts(u)[0] + 0.0 * t,
-        -0.8,
-        0.8,
-        f_u=lambda u, t: parts(u)[1] + 0.0 * t,
-        f_theta=lambda u, t: np.zeros(np.broadcast(u, t).shape),
-        name="bottle",
-    )
+    return _revolution(parts, -0.8, 0.8, "bottle")
 
 
 def jar() -> Surface:
@@ -566,14 +571,7 @@ def jar() -> Surface:
         g, dg = _bump((u - ul) / wl)
         return cap * body + lip * g, dcap * body + cap * dbody + lip * dg / wl
 
-    return Surface(
-        lambda u, t: parts(u)[0] + 0.0 * t,
-        -0.75,
-        0.78,
-        f_u=lambda u, t: parts(u)[1] + 0.0 * t,
-        f_theta=lambda u, t: np.zeros(np.broadcast(u, t).shape),
-        name="jar",
-    )
+    return _revolution(parts, -0.75, 0.78, "jar")
 
 
 def box() -> Surface:

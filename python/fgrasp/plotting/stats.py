@@ -13,15 +13,13 @@ import numpy as np
 import numpy.typing as npt
 from scipy import special
 
+from fgrasp import stats
+
 
 def _simplex_points(x: npt.ArrayLike) -> np.ndarray:
-    arr = np.asarray(x, dtype=float)
-    if arr.ndim != 2 or arr.shape[1] != 3:
+    arr = stats._simplex_points(x)  # the same checks as the statistics, then 3 columns
+    if arr.shape[1] != 3:
         raise ValueError(f"x: expected shape (n, 3), got {arr.shape}")
-    if arr.shape[0] == 0:
-        raise ValueError("x: empty input")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError("x: contains NaN or inf")
     return arr
 
 
