@@ -34,7 +34,9 @@ add_library(fgrasp_core STATIC
   cpp/src/quality_qhull.cpp
   cpp/src/batch.cpp
   cpp/src/evaluate.cpp
+  cpp/src/certificates.cpp
   cpp/src/fast_quality.cpp
+  cpp/src/outside_quality.cpp
   cpp/src/polytope6.cpp
   cpp/src/sampling.cpp
 )

@@ -30,6 +30,7 @@ const char* to_string(Solver s) {
     case Solver::MinNorm: return "min-norm";
     case Solver::Epa: return "epa";
     case Solver::Hull: return "hull";
+    case Solver::LocalHull: return "local-hull";
   }
   return "?";
 }

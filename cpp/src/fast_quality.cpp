@@ -6,27 +6,23 @@
 
 #include <Eigen/QR>
 
+#include "certificates.hpp"
 #include "fgrasp/tolerance.hpp"
+#include "outside_quality.hpp"
 #include "polytope6.hpp"
 
 namespace fgrasp {
 
 namespace {
 
-// Certificate slacks, relative to max(1, max|w|); all far inside the 1e-10 band and far above
-// the ~1e-15 rounding of 6-D dot products on these inputs.
-constexpr double kVisibleRel = 1e-12;   // a point beyond a facet by less is beneath it
-constexpr double kConvergeRel = 1e-12;  // EPA stops when no point is further beyond its facet
-constexpr double kCheckRel = 1e-11;     // the hull certificate: every point beneath every facet
-constexpr double kOriginRel = 1e-14;    // the minimum-norm point has reached the origin
 constexpr int kMaxEpaSteps = 512;
-constexpr int kMaxShortcutPoints = 4096;
 
-double wrench_scale(const Wrenches& w) {
-  double s = 0.0;
-  for (Index i = 0; i < w.rows(); ++i) s = std::max(s, w.row(i).squaredNorm());
-  return std::max(1.0, std::sqrt(s));
-}
+using detail::extend_simplex;
+using detail::kCheckRel;
+using detail::kConvergeRel;
+using detail::kOriginRel;
+using detail::kVisibleRel;
+using detail::wrench_scale;
 
 QualityResult certified(double signed_q, double band, Solver solver, int facets) {
   QualityResult r;
@@ -41,46 +37,6 @@ QualityResult certified(double signed_q, double band, Solver solver, int facets)
 
 // Q = 0 is proven; Q^ is not known beyond Q^ <= band (callers asking for Q^ never get this).
 QualityResult zero_quality(Solver solver) { return certified(0.0, 1.0, solver, 0); }
-
-// Greedy completion of an affinely independent set to 7 points: each step adds the point
-// farthest from the current affine hull. Returns the last (smallest) distance, 0 on failure.
-double extend_simplex(const Wrenches& w, int* s, int size) {
-  Eigen::Matrix<double, 6, 6> basis;
-  const Vec6 origin = w.row(s[0]).transpose();
-  int k = 0;  // basis vectors so far
-  auto residual = [&](Index i) {
-    Vec6 r = w.row(i).transpose() - origin;
-    for (int pass = 0; pass < 2; ++pass)  // twice: Gram-Schmidt loses orthogonality otherwise
-      for (int b = 0; b < k; ++b) r -= basis.col(b).dot(r) * basis.col(b);
-    return r;
-  };
-  double last = HUGE_VAL;
-  for (int t = 1; t < 7; ++t) {
-    Vec6 r;
-    if (t < size) {
-      r = residual(s[t]);
-    } else {
-      double best = -1.0;
-      int pick = -1;
-      for (Index i = 0; i < w.rows(); ++i) {
-        if (std::find(s, s + t, static_cast<int>(i)) != s + t) continue;
-        const double d = residual(i).squaredNorm();
-        if (d > best) {
-          best = d;
-          pick = static_cast<int>(i);
-        }
-      }
-      if (pick < 0) return 0.0;
-      s[t] = pick;
-      r = residual(pick);
-    }
-    const double d = r.norm();
-    if (!(d > 0.0)) return 0.0;
-    last = std::min(last, d);
-    basis.col(k++) = r / d;
-  }
-  return last;
-}
 
 struct EpaOutcome {
   enum class Kind { Converged, ForceClosed, Broken } kind = Kind::Broken;
@@ -127,69 +83,11 @@ EpaOutcome expand(detail::Polytope6& poly, const Wrenches& w, double converge, b
   return out;
 }
 
-// The shortcut of hull_min_offset (see there); poly must have been reset on w.
-bool facet_at_min_norm_point(const detail::Polytope6& poly, const Wrenches& w, double scale,
-                             double& q) {
-  const Index n = w.rows();
-  const detail::MinNormPoint mn = detail::min_norm_point(w, -HUGE_VAL);  // to convergence
-  if (mn.kind != detail::MinNormPoint::Kind::Touching) return false;
-  const double nx = mn.x.norm();
-  const double check = kCheckRel * scale;
-  if (!(nx > 1e3 * check)) return false;
-  const Vec6 u = mn.x / nx;
-  // Candidates: the points on the supporting hyperplane <u, .> = |x| (up to the slack).
-  int cand[kMaxShortcutPoints];
-  int nc = 0;
-  for (Index i = 0; i < n && nc < kMaxShortcutPoints; ++i)
-    if (w.row(i).dot(u) - nx <= check) cand[nc++] = static_cast<int>(i);
-  if (nc < 6) return false;
-  // Greedy: start from the candidate farthest from x, then repeatedly the one farthest from
-  // the affine hull so far; every residual must stay above the flatness threshold.
-  const double thick = 36.0 * std::sqrt(static_cast<double>(n)) * kRankRelTol * scale;
-  std::array<int, 6> v;
-  Eigen::Matrix<double, 6, 5> basis;
-  Vec6 origin = Vec6::Zero();
-  for (int t = 0; t < 6; ++t) {
-    double best = -1.0;
-    int pick = -1;
-    Vec6 best_r;
-    for (int c = 0; c < nc; ++c) {
-      const int i = cand[c];
-      if (std::find(v.begin(), v.begin() + t, i) != v.begin() + t) continue;
-      Vec6 r = w.row(i).transpose() - (t == 0 ? mn.x : origin);
-      for (int pass = 0; pass < 2; ++pass)
-        for (int b = 0; b < t - 1; ++b) r -= basis.col(b).dot(r) * basis.col(b);
-      const double d = r.squaredNorm();
-      if (d > best) {
-        best = d;
-        pick = i;
-        best_r = r;
-      }
-    }
-    if (pick < 0) return false;
-    v[t] = pick;
-    if (t == 0) {
-      origin = w.row(pick).transpose();
-    } else {
-      const double d = std::sqrt(best);
-      if (!(d > thick)) return false;
-      basis.col(t - 1) = best_r / d;
-    }
-  }
-  detail::Polytope6::Facet f;
-  if (!poly.plane_through(v, f)) return false;
-  for (Index i = 0; i < n; ++i)
-    if (!(poly.distance(f, static_cast<int>(i)) <= check)) return false;
-  for (int k = 0; k < 6; ++k)
-    if (!(std::abs(poly.distance(f, v[k])) <= check)) return false;
-  if (!(f.offset <= -nx + check)) return false;
-  q = f.offset;
-  return true;
-}
-
-// The full hull of W for min_j lambda_j; false if it cannot be built and certified.
-bool hull_min_offset(detail::Polytope6& poly, const Wrenches& w, double scale, double& q,
-                     int& facets) {
+// Q^ of W with the origin outside conv W (near: Wolfe's minimum-norm point of conv W, run to
+// convergence): the local hull of outside_quality.hpp, or where that cannot certify its answer the
+// full hull of W. False if neither can be built and certified.
+bool hull_min_offset(detail::Polytope6& poly, const Wrenches& w, const detail::MinNormPoint& near,
+                     double scale, double& q, int& facets, Solver& solver) {
   const Index n = w.rows();
   const Vec6 centroid = w.colwise().mean().transpose();
   int far = 0;
@@ -203,74 +101,21 @@ bool hull_min_offset(detail::Polytope6& poly, const Wrenches& w, double scale, d
   }
   int s[7] = {far};
   if (!(extend_simplex(w, s, 1) > 0.0)) return false;
+  // Thinner simplices go to qhull, which decides whether W is flat (thin_threshold).
+  const double thin = detail::thin_threshold(n, scale);
   double min_height = 0.0;
-  if (!poly.reset(w.data(), n, s, kVisibleRel * scale, min_height)) return false;
-  // quality_qhull calls W flat when a singular value of the centred set is <= kRankRelTol times
-  // the largest. A simplex of W with smallest height h has every singular value >= h / 12, and
-  // the largest is <= 2 sqrt(n) max|w|: thinner simplices go to qhull, which decides.
-  if (!(min_height > 36.0 * std::sqrt(static_cast<double>(n)) * kRankRelTol * scale))
+  if (!poly.reset(w.data(), n, s, kVisibleRel * scale, min_height) || !(min_height > thin))
     return false;
-  // Shortcut: the minimum-norm point x of conv W (Wolfe, run to convergence) gives the lower
-  // bound Q^ >= -dist(0, conv W) >= -|x| (every facet has some point of conv W beneath it, the
-  // nearest one at distance dist(0, conv W) <= |x| since x is in conv W). If the points of W on
-  // the hyperplane <u, .> = |x| (u = x / |x|) contain a robustly affinely independent 6-set, the
-  // hyperplane through it is certified as a facet of conv W with the same per-facet test the
-  // full hull applies below (all of W beneath it, its vertices on it, elimination pivots not
-  // thin), so Q^ <= lambda. With lambda <= -|x| + kCheckRel * scale, Q^ = lambda within the
-  // certificate slack, and the hull is not needed. Otherwise (x on a lower-dimensional face,
-  // where Q^ > -|x|) the full hull decides.
-  if (facet_at_min_norm_point(poly, w, scale, q)) {
-    facets = 1;
-    return true;
-  }
+  solver = Solver::LocalHull;
+  if (detail::outside_min_offset(poly, w, near, scale, q, facets)) return true;
+  solver = Solver::Hull;
+  // The full hull (the local one may have reused poly), certified as certify_hull documents.
+  if (!poly.reset(w.data(), n, s, kVisibleRel * scale, min_height)) return false;
   if (!poly.build_hull()) return false;
-  // Certificate (Mehlhorn et al., "Checking geometric programs"): the complex is closed (every
-  // ridge has two facets, checked on insertion), every facet passes through its own vertices and
-  // has the interior point beneath it (checked on creation), it is locally convex at every
-  // ridge, and every point that is not a vertex is beneath every facet. In R^6 a closed locally
-  // convex surface is the boundary of a convex polytope, here conv W, so its hyperplanes are
-  // exactly conv W's facet hyperplanes.
   const double check = kCheckRel * scale;
-  const auto& all = poly.facets();
-  // Every point against every facet, not only the non-vertices: this subsumes the local
-  // convexity test (the vertex opposite a ridge is a point of W) and is stricter than it. The
-  // points are stored by coordinate so that the distances of one facet to all points are one
-  // contiguous, vectorisable loop; the summation order is that of Polytope6::distance, so the
-  // values are bit-identical to it.
-  thread_local std::vector<double> xt, dist;
-  xt.resize(6 * static_cast<size_t>(n));
-  dist.resize(static_cast<size_t>(n));
-  for (Index i = 0; i < n; ++i)
-    for (int c = 0; c < 6; ++c) xt[c * n + i] = w(i, c);
-  const double* x0 = xt.data();
-  const double *x1 = x0 + n, *x2 = x1 + n, *x3 = x2 + n, *x4 = x3 + n, *x5 = x4 + n;
-  double* d = dist.data();
   int nearest = -1;
-  for (int f = 0; f < static_cast<int>(all.size()); ++f) {
-    const auto& F = all[f];
-    if (!F.alive) continue;
-    const double n0 = F.normal[0], n1 = F.normal[1], n2 = F.normal[2], n3 = F.normal[3],
-                 n4 = F.normal[4], n5 = F.normal[5], off = -F.offset;
-    double above = 0.0;  // counts the points not beneath (NaN included), branch-free
-    for (Index i = 0; i < n; ++i) {
-      const double di =
-          off + n0 * x0[i] + n1 * x1[i] + n2 * x2[i] + n3 * x3[i] + n4 * x4[i] + n5 * x5[i];
-      d[i] = di;
-      above += di <= check ? 0.0 : 1.0;
-    }
-    int bad = above != 0.0;
-    for (int k = 0; k < 6; ++k) bad |= !(d[F.v[k]] >= -check);
-    if (bad) return false;
-    // The adjacency is symmetric (the ridge table also checked that every ridge has two facets).
-    for (int k = 0; k < 6; ++k) {
-      const auto& g = all[F.nb[k]];
-      int back = 0;
-      for (int j = 0; j < 6; ++j) back += g.nb[j] == f;
-      if (back != 1 || !g.alive) return false;
-    }
-    if (nearest < 0 || F.offset < all[nearest].offset) nearest = f;
-  }
-  if (nearest < 0 || !poly.refine(nearest)) return false;
+  if (!detail::certify_hull(poly, w, check, nearest) || !poly.refine(nearest)) return false;
+  const auto& all = poly.facets();
   for (Index i = 0; i < n; ++i)
     if (poly.distance(all[nearest], static_cast<int>(i)) > check) return false;
   q = all[nearest].offset;
@@ -459,22 +304,29 @@ std::optional<QualityResult> fast_quality(const Wrenches& w, Want want,
     return r;
   }
   thread_local detail::Polytope6 poly;
-  const auto signed_by_hull = [&]() -> std::optional<QualityResult> {
+  // Q^ <= band is proven by the caller. Wolfe's algorithm run to convergence gives a point x of
+  // conv W, so Q^ >= -dist(0, conv W) >= -|x|: with |x| <= band the origin is on the boundary
+  // up to the band and Q^ snaps to 0 (on the Q^ = 0 plateau of a pair hyperplane through the
+  // origin, about a third of Algorithm 1's evaluations). Otherwise the hull decides.
+  const auto signed_outside = [&](Solver bound) -> std::optional<QualityResult> {
+    const MinNormPoint near = detail::min_norm_point(w, -HUGE_VAL);
+    if (near.x.norm() <= band) return certified(0.0, band, bound, 0);
     if (n > max_hull_points) return std::nullopt;
     double q = 0.0;
     int facets = 0;
-    if (!hull_min_offset(poly, w, scale, q, facets)) return std::nullopt;
-    return certified(q, band, Solver::Hull, facets);
+    Solver solver = Solver::Hull;
+    if (!hull_min_offset(poly, w, near, scale, q, facets, solver)) return std::nullopt;
+    return certified(q, band, solver, facets);
   };
 
   // 2. The contact-pair test: a supporting hyperplane through the origin, Q = 0.
   if (has_layout && detail::pair_test_rejects(w, layout))
-    return signed_wanted ? signed_by_hull() : zero_quality(Solver::PairTest);
+    return signed_wanted ? signed_outside(Solver::PairTest) : zero_quality(Solver::PairTest);
 
   // 3. The minimum-norm point.
   const MinNormPoint mn = detail::min_norm_point(w, 0.01 * band);
   if (mn.kind == MinNormPoint::Kind::Separated)
-    return signed_wanted ? signed_by_hull() : zero_quality(Solver::MinNorm);
+    return signed_wanted ? signed_outside(Solver::MinNorm) : zero_quality(Solver::MinNorm);
   if (mn.kind == MinNormPoint::Kind::Failed) return std::nullopt;
 
   // 4. EPA from the minimum-norm simplex (completed to 7 points if the origin is on a face).
@@ -508,7 +360,7 @@ std::optional<QualityResult> fast_quality(const Wrenches& w, Want want,
   // Q^ <= band by the last facet. With the origin within band of conv W, also Q^ >= -band.
   if (!signed_wanted) return certified(0.0, band, Solver::Epa, poly.alive());
   if (mn.x.norm() <= band) return certified(0.0, band, Solver::Epa, poly.alive());
-  return signed_by_hull();
+  return signed_outside(Solver::Epa);
 }
 
 }  // namespace fgrasp

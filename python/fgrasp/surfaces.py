@@ -246,9 +246,30 @@ class Surface:
         (..., 3) float
         """
         _, t_u, t_th = self._frame(uv)
+        return self._inward_normal(t_u, t_th)
+
+    def _inward_normal(self, t_u: FloatArray, t_th: FloatArray) -> FloatArray:
         n = np.cross(t_u, t_th)
         n *= np.sign(self.b - self.a) / np.linalg.norm(n, axis=-1, keepdims=True)
         return n
+
+    def contact_frame(self, uv: npt.ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``point(uv)``, ``normal(uv)`` and ``cone_tangent(uv)`` from one evaluation of f.
+
+        What a grasp at ``uv`` needs (the contacts, normals and ``tangents=`` of
+        ``fgrasp.quality``), at the cost of one of the three calls.
+
+        Parameters
+        ----------
+        uv : (..., 2) float
+
+        Returns
+        -------
+        point, normal, tangent : (..., 3) float
+        """
+        point, t_u, t_th = self._frame(uv)
+        n = self._inward_normal(t_u, t_th)
+        return point, n, self._unit_tangent(t_th, n)
 
     def area_element(self, uv: npt.ArrayLike) -> FloatArray:
         """|t_u × t_θ|, so that dA = area_element du dθ.
@@ -288,9 +309,12 @@ class Surface:
             Unit vectors orthogonal to ``normal(uv)``.
         """
         _, t_u, t_th = self._frame(uv)
-        n = np.cross(t_u, t_th)
-        n /= np.linalg.norm(n, axis=-1, keepdims=True)
-        # t_θ is tangent by construction; the projection only removes rounding.
+        return self._unit_tangent(t_th, self._inward_normal(t_u, t_th))
+
+    @staticmethod
+    def _unit_tangent(t_th: FloatArray, n: FloatArray) -> FloatArray:
+        # t_θ is tangent by construction; the projection only removes rounding (n is a unit
+        # vector, so its sign does not matter).
         t = t_th - np.sum(t_th * n, axis=-1, keepdims=True) * n
         return t / np.linalg.norm(t, axis=-1, keepdims=True)
 

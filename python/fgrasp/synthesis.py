@@ -172,12 +172,9 @@ def _wrap(uv: np.ndarray) -> np.ndarray:
 # -- objectives ------------------------------------------------------------------------------
 def _grasp(surface: Surface, uv: np.ndarray) -> dict:
     """The (K, m, 3) batch arguments of fgrasp.quality for grasps at coordinates uv."""
-    return {
-        "contacts": surface.point(uv),
-        "normals": surface.normal(uv),
-        "tangents": surface.cone_tangent(uv),
-        "center": surface.center_of_mass,
-    }
+    contacts, normals, tangents = surface.contact_frame(uv)
+    return {"contacts": contacts, "normals": normals, "tangents": tangents,
+            "center": surface.center_of_mass}
 
 
 def F_mu(surface: Surface, uv: npt.ArrayLike, mu: float, **kw) -> np.ndarray:

@@ -259,33 +259,44 @@ TEST_CASE("the early rejects fire on the grasps they should, and only with Q = 0
   CHECK(separated > 1800);
 }
 
-TEST_CASE("the signed hull's shortcut: a facet at the minimum-norm point gives Q^ = -|x|") {
-  // Want::Signed with the origin outside: when the nearest point of conv W lies on a facet, that
-  // facet alone is certified (Solver::Hull with facets == 1) and Q^ = -dist(0, conv W).
+TEST_CASE("the local hull gives Q^ outside force closure as qhull does, -|x| at its shortcut") {
+  // Want::Signed with the origin outside: a gift-wrapped facet, alone (facets == 1) or with the
+  // hull of the points that may lie on a lower facet (Solver::LocalHull), else the full hull.
+  // Every answer must match qhull and respect Q^ >= -dist(0, conv W) >= -|x|; where the facet
+  // passes through the nearest point x, Q^ = -|x|.
   std::mt19937_64 rng(308);
-  int shortcut = 0, full = 0;
-  for (int k = 0; k < 1500; ++k) {
+  int at_nearest = 0, alone = 0, local = 0, full = 0;
+  const double mus[3] = {0.2, 0.6, 1.0};
+  for (int k = 0; k < 3000; ++k) {
     const Grasp g = test::random_grasp(rng, 3);
-    const Wrenches w = wrench_points(g, 0.6);
+    const Wrenches w = wrench_points(g, mus[k % 3]);
     const ContactLayout layout{g.contacts.data(), 3, 8};
     const auto r = fast_quality(w, Want::Signed, layout);
-    if (!r || r->solver != Solver::Hull) continue;
+    REQUIRE(r);
+    if (r->solver != Solver::Hull && r->solver != Solver::LocalHull) continue;
     const QualityResult ref = quality_qhull(w);
     const double scale = std::max(1.0, w.rowwise().norm().maxCoeff());
     REQUIRE(std::abs(r->signed_quality - ref.signed_quality) <= 1e-11 * scale);
-    if (r->facets == 1) {
-      ++shortcut;
-      const auto mn = detail::min_norm_point(w, -HUGE_VAL);
-      REQUIRE(std::abs(r->signed_quality + mn.x.norm()) <= 1e-11 * scale);
-    } else {
+    REQUIRE(r->signed_quality < 0.0);
+    const auto mn = detail::min_norm_point(w, -HUGE_VAL);
+    REQUIRE(r->signed_quality >= -mn.x.norm() - 1e-11 * scale);
+    if (r->solver == Solver::Hull) {
       ++full;
-      // Only the full hull answers when Q^ is above -|x|; it must never be below it.
-      const auto mn = detail::min_norm_point(w, -HUGE_VAL);
-      CHECK(r->signed_quality >= -mn.x.norm() - 1e-11 * scale);
+    } else if (r->facets > 1) {
+      ++local;
+    } else if (std::abs(r->signed_quality + mn.x.norm()) <= 1e-11 * scale) {
+      ++at_nearest;
+    } else {
+      ++alone;  // no other point can be on a lower facet
     }
   }
-  CHECK(shortcut > 100);
-  CHECK(full > 100);
+  INFO("facet at the nearest point " << at_nearest << ", facet alone " << alone << ", local hull "
+                                     << local << ", full hull " << full);
+  CHECK(at_nearest > 100);
+  CHECK(alone > 100);
+  CHECK(local > 100);
+  WARN("facet at the nearest point " << at_nearest << ", facet alone " << alone
+                                     << ", local hull " << local << ", full hull " << full);
 }
 
 TEST_CASE("fast batches are bit-identical for 1 and 2 threads") {

@@ -30,8 +30,9 @@ inline constexpr Index kAutoHullPoints = 128;
 ///  - Q = lambda > band: the EPA's inner polytope contains the origin (so Q >= lambda) and its
 ///    nearest facet supports W up to 1e-12 (so Q <= lambda + 1e-12);
 ///  - Q^ from the hull: every facet of a closed simplicial complex with vertices in W supports W;
-///  - Q^ from the shortcut: a certified facet with lambda <= -|x| + 1e-11 max(1, max|w|) for a
-///    point x of conv W (Wolfe's minimum-norm point), against Q^ >= -dist(0, conv W) >= -|x|.
+///  - Q^ from the local hull: a certified facet gives Q^ <= B; a point y of the tangent cone of
+///    conv W at w with |y| < -B proves that no facet through w is below B; the facets below B
+///    are then facets of the hull of the remaining points, certified like the full hull's.
 ///
 /// Steps, cheapest first, each stopping as early as `want` allows:
 ///  1. fewer than 7 rows, or a layout with at most two contacts: W has no interior, Q = 0
@@ -47,18 +48,20 @@ inline constexpr Index kAutoHullPoints = 128;
 ///     facet nearest the origin, add the support point of W along its normal while it lies
 ///     beyond the facet by more than 1e-12 max(1, max|w|); Want::ForceClosure stops as soon as
 ///     the inner polytope's distance exceeds the band;
-///  5. Want::Signed with the origin outside: first a shortcut. Wolfe's algorithm run to
-///     convergence gives a point x of conv W, so Q^ >= -dist(0, conv W) >= -|x|; if the points of
-///     W on the hyperplane <x, .> = |x|^2 contain a robustly independent 6-set (the nearest point
-///     of conv W lies on a facet: about 16 % of random 3-contact grasps), the hyperplane through
-///     it is certified as a facet exactly as the hull certifies each facet below (all of W
-///     beneath it, its vertices on it, no thin pivot), which gives Q^ <= lambda <= -|x| + 1e-11
-///     max(1, max|w|): Q^ = lambda, reported with facets = 1. Otherwise a beneath-beyond
-///     (Quickhull-ordered) simplicial hull of all of W, certified as in Mehlhorn et al.
-///     "Checking geometric programs": closed, every facet through its vertices with an interior
-///     point beneath, every point of W (hence the vertex opposite each ridge: local convexity)
-///     beneath every facet; the nearest facet is then recomputed from its vertices. Without
-///     pre-merging its facets are qhull "Q0"'s simplicial facets.
+///  5. Want::Signed with the origin outside (Q^ <= band proven by step 2, 3 or 4): Wolfe's
+///     algorithm run to convergence gives a point x of conv W, so Q^ >= -dist(0, conv W) >= -|x|;
+///     with |x| <= band, Q^ = 0 (the Q^ = 0 plateau of a pair hyperplane through the origin).
+///     Otherwise the local hull (outside_quality.hpp, Solver::LocalHull): a facet found by gift
+///     wrapping from the supporting hyperplane facing the origin bounds Q^ <= B; every point of
+///     W that a cone-distance test proves to lie on no facet below B is dropped, and the
+///     certified hull of the rest gives the facets below B (each checked against all of W).
+///     Where the facet passes through the nearest point (B <= -|x| up to the slack) or no other
+///     point is kept, it settles Q^ alone (facets = 1). Where any step cannot certify, a
+///     beneath-beyond (Quickhull-ordered) simplicial hull of all of W (Solver::Hull), certified
+///     as in Mehlhorn et al. "Checking geometric programs": closed, every facet through its
+///     vertices with an interior point beneath, every point of W (hence the vertex opposite
+///     each ridge: local convexity) beneath every facet; the nearest facet is then recomputed
+///     from its vertices. Without pre-merging its facets are qhull "Q0"'s simplicial facets.
 /// Degenerate input: a wrench set that is flat, or nearly so by quality_qhull's criterion
 /// (singular values below kRankRelTol), is left to quality_qhull, so the Flat policy is the same.
 /// Thin simplices, topology errors and iteration or size limits give std::nullopt.

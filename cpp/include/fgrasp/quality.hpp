@@ -21,9 +21,12 @@ enum class Solver {
   MinNorm,   ///< the minimum-norm point of conv W gave a separating direction: Q = 0
   Epa,       ///< the expanding polytope certified the facet nearest the origin
   Hull,      ///< the fast path's own certified 6-D hull gave Q^ = min_j lambda_j
+  LocalHull, ///< origin outside: a certified facet and the hull of the points that could lie on
+             ///< a lower one gave Q^ (outside_quality.hpp), without the full hull
 };
 
-/// A short name of a solver ("qhull", "flat", "pair", "min-norm", "epa", "hull").
+/// A short name of a solver ("qhull", "flat", "pair", "min-norm", "epa", "hull",
+/// "local-hull").
 const char* to_string(Solver solver);
 
 /// The quality of one wrench set.
@@ -34,8 +37,8 @@ struct QualityResult {
   int facets = 0;               ///< facets of the hull (0 for Flat / Failed); for Solver::Epa
                                 ///< the facets of the inner polytope, for Solver::Hull the
                                 ///< simplicial facets (qhull's Q0 facets are simplicial too),
-                                ///< or 1 where the facet through the nearest point of conv W
-                                ///< settled Q^ without the full hull (fast_quality.hpp)
+                                ///< for Solver::LocalHull those of the local hull, or 1 where
+                                ///< the first certified facet settled Q^ (fast_quality.hpp)
   HullStatus status = HullStatus::Full;
   Solver solver = Solver::Qhull;  ///< which computation answered
 };

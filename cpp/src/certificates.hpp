@@ -1,0 +1,44 @@
+#pragma once
+// Private to the fast quality path: the certificate slacks and the checks shared by the
+// expanding polytope (fast_quality.cpp), the full hull and the local hull (outside_quality.cpp).
+#include <cmath>
+
+#include "fgrasp/tolerance.hpp"
+#include "fgrasp/types.hpp"
+#include "polytope6.hpp"
+
+namespace fgrasp::detail {
+
+// Certificate slacks, relative to max(1, max|w|); all far inside the 1e-10 band and far above
+// the ~1e-15 rounding of 6-D dot products on these inputs.
+inline constexpr double kVisibleRel = 1e-12;   // a point beyond a facet by less is beneath it
+inline constexpr double kConvergeRel = 1e-12;  // EPA stops when no point is further beyond its facet
+inline constexpr double kCheckRel = 1e-11;     // the hull certificate: every point beneath every facet
+inline constexpr double kOriginRel = 1e-14;    // the minimum-norm point has reached the origin
+
+/// max(1, max_i |w_i|): the scale every slack is relative to.
+double wrench_scale(const Wrenches& w);
+
+/// Simplices (or affine bases) of n points of W thinner than this are left to quality_qhull:
+/// it calls W flat when a singular value of the centred set is <= kRankRelTol times the largest,
+/// and a simplex with smallest height h has every singular value >= h / 12 while the largest is
+/// <= 2 sqrt(n) max|w|.
+inline double thin_threshold(Index n, double scale) {
+  return 36.0 * std::sqrt(static_cast<double>(n)) * kRankRelTol * scale;
+}
+
+/// Greedy completion of an affinely independent set s[0..size) of rows of w to 7 points: each
+/// step adds the point farthest from the current affine hull. Returns the last (smallest)
+/// distance, 0 on failure.
+double extend_simplex(const Wrenches& w, int* s, int size);
+
+/// The hull certificate (Mehlhorn et al., "Checking geometric programs") of a polytope built on
+/// the rows of `points`: the complex is closed (every ridge has two facets, checked on insertion,
+/// and the adjacency is symmetric, checked here), every facet passes through its own vertices and
+/// has the interior point beneath it (checked on creation and here), and every point is beneath
+/// every facet, which subsumes local convexity at every ridge. In R^6 a closed locally convex
+/// surface bounds a convex polytope, so the facets' hyperplanes are exactly those of
+/// conv(points). `nearest` gets the facet of least offset. False if any check fails.
+bool certify_hull(const Polytope6& poly, const Wrenches& points, double check, int& nearest);
+
+}  // namespace fgrasp::detail

@@ -1,0 +1,278 @@
+#include "outside_quality.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "certificates.hpp"
+
+namespace fgrasp::detail {
+
+namespace {
+
+constexpr int kMaxConeSteps = 32;  // Lawson-Hanson outer iterations per point
+
+// Step 1 (see outside_quality.hpp): gift wrapping from the supporting hyperplane facing the
+// origin. verts gets six points of W on the final hyperplane whose successive residuals (each
+// against the affine hull of the ones before) exceed `thin`.
+bool wrap_facet(const Wrenches& w, const Vec6& x, double check, double thin,
+                std::array<int, 6>& verts) {
+  const Index n = w.rows();
+  Vec6 a = -x / x.norm();
+  int t0 = 0;
+  for (Index i = 1; i < n; ++i)
+    if (w.row(i).dot(a) > w.row(t0).dot(a)) t0 = static_cast<int>(i);
+  const Vec6 base = w.row(t0).transpose();
+  verts[0] = t0;
+  Eigen::Matrix<double, 6, 5> e;  // orthonormal basis of the span of verts - base
+  int k = 0;
+  const auto residual = [&](Vec6 r) {
+    for (int pass = 0; pass < 2; ++pass)
+      for (int j = 0; j < k; ++j) r -= e.col(j).dot(r) * e.col(j);
+    return r;
+  };
+  const auto chosen = [&](Index i) {
+    return std::find(verts.begin(), verts.begin() + k + 1, static_cast<int>(i)) !=
+           verts.begin() + k + 1;
+  };
+  const auto add = [&](Index i, const Vec6& r) {
+    e.col(k) = r / r.norm();
+    verts[++k] = static_cast<int>(i);
+  };
+  double b = base.dot(a);
+  for (Index i = 0; i < n && k < 5; ++i) {  // the points already on the hyperplane
+    if (chosen(i) || w.row(i).dot(a) < b - check) continue;
+    const Vec6 r = residual(w.row(i).transpose() - base);
+    if (r.norm() > thin) add(i, r);
+  }
+  while (k < 5) {
+    // a stays orthogonal to the vertices' span (rounding would tilt it off the old vertices).
+    a = residual(a);
+    a /= a.norm();
+    b = base.dot(a);
+    // Aim the rotation at the point that leaves the least offset if it is the first one hit.
+    int target = -1;
+    double target_b = HUGE_VAL;
+    Vec6 t;
+    for (Index i = 0; i < n; ++i) {
+      if (chosen(i)) continue;
+      const Vec6 d = w.row(i).transpose() - base;
+      Vec6 r = residual(d);
+      r -= a.dot(r) * a;
+      const double rn = r.norm();
+      if (!(rn > thin)) continue;
+      const double theta = std::atan2(std::max(0.0, -a.dot(d)), rn);
+      const double bi = std::cos(theta) * b + std::sin(theta) * r.dot(base) / rn;
+      if (bi < target_b) {
+        target_b = bi;
+        target = static_cast<int>(i);
+        t = r / rn;
+      }
+    }
+    if (target < 0) return false;
+    // Rotate about the vertices' affine hull towards t until the first point is on the plane.
+    int hit = -1;
+    double hit_theta = HUGE_VAL;
+    for (Index i = 0; i < n; ++i) {
+      if (chosen(i)) continue;
+      const Vec6 d = w.row(i).transpose() - base;
+      const double tau = t.dot(d);
+      if (!(tau > thin)) continue;
+      const double theta = std::atan2(std::max(0.0, -a.dot(d)), tau);
+      if (theta < hit_theta) {
+        hit_theta = theta;
+        hit = static_cast<int>(i);
+      }
+    }
+    if (hit < 0) return false;
+    a = std::cos(hit_theta) * a + std::sin(hit_theta) * t;
+    const Vec6 r = residual(w.row(hit).transpose() - base);
+    if (!(r.norm() > thin)) return false;
+    add(hit, r);
+  }
+  return true;
+}
+
+// Step 2: true if some y in w_i + cone{w_k - w_i, x - w_i} has |y| < radius (w_i then lies on
+// no facet with offset <= -radius). Lawson-Hanson active-set NNLS for min |w_i + D lambda|,
+// lambda >= 0, stopped as soon as an iterate is short enough; false also where it gives up.
+bool excluded(const Wrenches& w, Index i, const Vec6& x, double radius) {
+  const Index n = w.rows();
+  const Vec6 wi = w.row(i).transpose();
+  const auto gen = [&](Index k) -> Vec6 { return (k == n ? x : Vec6(w.row(k).transpose())) - wi; };
+  if (wi.norm() < radius) return true;
+  thread_local std::vector<char> banned;
+  banned.assign(static_cast<size_t>(n) + 1, 0);
+  banned[static_cast<size_t>(i)] = 1;
+  int active[6];
+  double lam[6];
+  Vec6 d[6];
+  int size = 0;
+  Vec6 y = wi;
+  for (int outer = 0; outer < kMaxConeSteps; ++outer) {
+    // The generator along which |y| falls fastest.
+    Index best = -1;
+    double slope = -1e-12 * y.norm();
+    for (Index k = 0; k <= n; ++k) {
+      if (banned[static_cast<size_t>(k)]) continue;
+      const Vec6 g = gen(k);
+      const double gn = g.norm();
+      if (!(gn > 0.0)) continue;
+      const double s = g.dot(y) / gn;
+      if (s < slope) {
+        slope = s;
+        best = k;
+      }
+    }
+    if (best < 0 || size == 6) return false;  // y is (numerically) the nearest point of the cone
+    active[size] = static_cast<int>(best);
+    d[size] = gen(best);
+    lam[size] = 0.0;
+    banned[static_cast<size_t>(best)] = 1;  // in the active set, or given up on
+    ++size;
+    for (int inner = 0; inner <= 6; ++inner) {
+      // Unconstrained least squares on the active set: normal equations by Cholesky.
+      double g[6][6], z[6];
+      for (int p = 0; p < size; ++p) {
+        for (int q = 0; q <= p; ++q) g[p][q] = d[p].dot(d[q]);
+        z[p] = -d[p].dot(wi);
+      }
+      bool ok = true;
+      for (int p = 0; p < size && ok; ++p) {
+        for (int q = 0; q < p; ++q) g[p][p] -= g[p][q] * g[p][q];
+        ok = g[p][p] > 1e-20 * d[p].squaredNorm();
+        if (!ok) break;
+        g[p][p] = std::sqrt(g[p][p]);
+        for (int r = p + 1; r < size; ++r) {
+          for (int q = 0; q < p; ++q) g[r][p] -= g[r][q] * g[p][q];
+          g[r][p] /= g[p][p];
+        }
+      }
+      if (!ok) {  // the new generator is (nearly) dependent on the active ones: drop it
+        --size;
+        break;
+      }
+      for (int p = 0; p < size; ++p) {
+        for (int q = 0; q < p; ++q) z[p] -= g[p][q] * z[q];
+        z[p] /= g[p][p];
+      }
+      for (int p = size - 1; p >= 0; --p) {
+        for (int q = p + 1; q < size; ++q) z[p] -= g[q][p] * z[q];
+        z[p] /= g[p][p];
+      }
+      double step = 1.0;
+      int drop = -1;
+      for (int p = 0; p < size; ++p)
+        if (!(z[p] > 0.0)) {
+          const double s = lam[p] / (lam[p] - z[p]);
+          if (drop < 0 || s < step) {
+            step = s;
+            drop = p;
+          }
+        }
+      if (drop < 0) {
+        std::copy(z, z + size, lam);
+        break;
+      }
+      int kept = 0;
+      for (int p = 0; p < size; ++p) {
+        const double v = lam[p] + step * (z[p] - lam[p]);
+        if (p == drop || !(v > 0.0)) {
+          banned[static_cast<size_t>(active[p])] = 0;  // may come back, as in Lawson-Hanson
+          continue;
+        }
+        active[kept] = active[p];
+        d[kept] = d[p];
+        lam[kept] = v;
+        ++kept;
+      }
+      size = kept;
+    }
+    y = wi;
+    double mass = wi.norm();
+    for (int p = 0; p < size; ++p) {
+      y += lam[p] * d[p];
+      mass += lam[p] * d[p].norm();
+    }
+    // |y| is exact up to rounding of the sum, a few ulps of its terms.
+    if (y.norm() + 1e-14 * mass < radius) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+bool outside_min_offset(Polytope6& poly, const Wrenches& w, const MinNormPoint& near,
+                        double scale, double& q, int& facets) {
+  const Index n = w.rows();
+  const double check = kCheckRel * scale;
+  const double thin = thin_threshold(n, scale);
+  const Vec6 x = near.x;
+  const double nx = x.norm();
+  if (!(nx > 1e3 * check)) return false;
+  std::array<int, 6> verts;
+  if (!wrap_facet(w, x, check, thin, verts)) return false;
+  Polytope6::Facet upper;
+  if (!poly.plane_through(verts, upper)) return false;
+  double deepest = 0.0;  // the distance of the point of W furthest beneath the hyperplane
+  for (Index i = 0; i < n; ++i) {
+    const double di = poly.distance(upper, static_cast<int>(i));
+    if (!(di <= check)) return false;
+    deepest = std::min(deepest, di);
+  }
+  for (int k = 0; k < 6; ++k)
+    if (!(std::abs(poly.distance(upper, verts[k])) <= check)) return false;
+  const double bound = upper.offset;
+  if (bound <= -nx + check) {  // the facet through the nearest point: Q^ = -dist(0, conv W)
+    q = bound;
+    facets = 1;
+    return true;
+  }
+  if (!(bound < -check) || !(-deepest > thin)) return false;
+
+  // Step 2: the points that may lie on a facet below the bound, the bound's vertices first.
+  thread_local Wrenches kept;
+  thread_local std::vector<int> index;
+  index.assign(verts.begin(), verts.end());
+  const double radius = -bound - check;
+  for (Index i = 0; i < n; ++i) {
+    if (std::find(verts.begin(), verts.end(), static_cast<int>(i)) != verts.end()) continue;
+    if (!excluded(w, i, x, radius)) index.push_back(static_cast<int>(i));
+  }
+  const Index ns = static_cast<Index>(index.size());
+  q = bound;
+  facets = 1;
+  if (ns == 6) return true;
+  kept.resize(ns, 6);
+  for (Index r = 0; r < ns; ++r) kept.row(r) = w.row(index[static_cast<size_t>(r)]);
+  bool flat = true;  // all kept points on the bound's hyperplane: no other facet among them
+  for (Index r = 6; r < ns && flat; ++r)
+    flat = std::abs(poly.distance(upper, index[static_cast<size_t>(r)])) <= check;
+  if (flat) return true;
+
+  // Step 3: the certified hull of the kept points.
+  int s[7] = {0, 1, 2, 3, 4, 5, 0};
+  if (!(extend_simplex(kept, s, 6) > thin)) return false;
+  double min_height = 0.0;
+  if (!poly.reset(kept.data(), ns, s, kVisibleRel * scale, min_height) || !(min_height > thin))
+    return false;
+  if (!poly.build_hull()) return false;
+  int nearest = -1;
+  if (!certify_hull(poly, kept, check, nearest)) return false;
+  const auto& all = poly.facets();
+  for (int f = 0; f < static_cast<int>(all.size()); ++f) {
+    if (!all[f].alive || !(all[f].offset < q)) continue;
+    if (!poly.refine(f)) return false;
+    bool supports = true;
+    for (Index i = 0; i < n && supports; ++i)
+      supports = w.row(i).dot(Eigen::Map<const Vec6>(all[f].normal)) - all[f].offset <= check;
+    for (int k = 0; k < 6 && supports; ++k)
+      supports = std::abs(poly.distance(all[f], all[f].v[k])) <= check;
+    if (supports && all[f].offset < q) q = all[f].offset;
+  }
+  facets = poly.alive();
+  return true;
+}
+
+}  // namespace fgrasp::detail
