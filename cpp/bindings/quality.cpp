@@ -36,7 +36,7 @@ py::array_t<double> quality_batch_py(const Array& contacts, const Array& normals
                                      const std::optional<Array>& tangents, int edges,
                                      double torque_scale, const std::string& want,
                                      const std::string& method, bool mu_per_grasp,
-                                     int threads) {
+                                     int threads, Index group) {
   const auto arrays = bindings::batch_arrays(contacts, normals, centers, tangents);
   const GraspBatchView view = arrays.view();
   BatchOptions options;
@@ -45,6 +45,7 @@ py::array_t<double> quality_batch_py(const Array& contacts, const Array& normals
   options.threads = threads;
   options.method = method_from(method);
   options.mu_per_grasp = mu_per_grasp;
+  options.group = group;
   const Want wanted = want_from(want);
   MatrixRM out;
   bool finished = false;
@@ -82,9 +83,10 @@ void define_quality(py::module_& m) {
   m.def("quality_batch", &quality_batch_py, py::arg("contacts"), py::arg("normals"),
         py::arg("mus"), py::arg("centers"), py::arg("tangents"), py::arg("edges"),
         py::arg("torque_scale"), py::arg("want"), py::arg("method"), py::arg("mu_per_grasp"),
-        py::arg("threads"),
+        py::arg("threads"), py::arg("group") = 1,
         "Q, signed Q^ or force closure (1/0) of N grasps (N, m, 3) at K friction values: (N, K), "
-        "or at one value per grasp: (N, 1). "
+        "or at one value per grasp: (N, 1). Runs of `group` near-identical grasps warm-start "
+        "from their first. "
         "Validated in C++; runs without the GIL and stops on Ctrl-C.");
   m.def("wrenches", &wrenches_py, py::arg("contacts"), py::arg("normals"), py::arg("mu"),
         py::arg("centers"), py::arg("tangents"), py::arg("edges"), py::arg("torque_scale"),

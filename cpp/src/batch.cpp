@@ -11,6 +11,7 @@
 #endif
 
 #include "fgrasp/cone.hpp"
+#include "fgrasp/fast_quality.hpp"
 #include "fgrasp/tolerance.hpp"
 
 namespace fgrasp {
@@ -109,23 +110,32 @@ bool quality_batch(const GraspBatchView& b, const std::vector<double>& mus,
 #ifdef _OPENMP
   const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
 #endif
-  const Index chunk = std::max<Index>(1, options.chunk);
+  const Index group = std::max<Index>(1, options.group);
+  // Runs never straddle two chunks, so each is evaluated the same way whatever the chunking.
+  const Index chunk = (std::max<Index>(1, options.chunk) + group - 1) / group * group;
   for (Index begin = 0; begin < n; begin += chunk) {
     const Index end = std::min(n, begin + chunk);
+    const Index runs = (end - begin + group - 1) / group;
     std::exception_ptr error;
-    // Every (grasp, mu) slot is independent, so the schedule cannot change any result.
-#pragma omp parallel for schedule(dynamic, 8) num_threads(threads)
-    for (Index g = begin; g < end; ++g) {
+    // Every run is independent, so the schedule cannot change any result.
+#pragma omp parallel for schedule(dynamic, group > 1 ? 1 : 8) num_threads(threads)
+    for (Index r = 0; r < runs; ++r) {
       try {
-        for (Index j = 0; j < k; ++j) {
-          const double mu = mus[options.mu_per_grasp ? g : j];
-          const ContactLayout layout{b.contacts + 3 * g * b.contacts_per_grasp,
-                                     b.contacts_per_grasp, options.wrench.edges};
-          const QualityResult r = evaluate(wrench_points(b, g, mu, options.wrench),
-                                           options.method, want, layout);
-          out(g, j) = want == Want::Signed        ? r.signed_quality
-                      : want == Want::Quality     ? r.quality
-                                                  : (r.force_closed ? 1.0 : 0.0);
+        std::vector<WarmStart> warm(group > 1 ? static_cast<size_t>(k) : 0);
+        const Index first = begin + r * group;
+        for (Index g = first; g < std::min(end, first + group); ++g) {
+          for (Index j = 0; j < k; ++j) {
+            const double mu = mus[options.mu_per_grasp ? g : j];
+            const ContactLayout layout{b.contacts + 3 * g * b.contacts_per_grasp,
+                                       b.contacts_per_grasp, options.wrench.edges};
+            WarmStart* run = warm.empty() ? nullptr : &warm[static_cast<size_t>(j)];
+            const QualityResult q =
+                evaluate(wrench_points(b, g, mu, options.wrench), options.method, want, layout,
+                         g == first ? nullptr : run, g == first ? run : nullptr);
+            out(g, j) = want == Want::Signed        ? q.signed_quality
+                        : want == Want::Quality     ? q.quality
+                                                    : (q.force_closed ? 1.0 : 0.0);
+          }
         }
       } catch (...) {
 #pragma omp critical(fgrasp_batch_error)

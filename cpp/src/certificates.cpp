@@ -90,4 +90,42 @@ bool certify_hull(const Polytope6& poly, const Wrenches& points, double check, i
   return nearest >= 0;
 }
 
+bool canonical_plane(const Polytope6& poly, const std::array<int, 6>& v, const int* label,
+                     double check, double thin, Polytope6::Facet& out) {
+  const auto key = [&](int i) { return label ? label[i] : i; };
+  const auto by_label = [&](int a, int b) { return key(a) < key(b); };
+  std::array<int, 6> sorted = v;
+  std::sort(sorted.begin(), sorted.end(), by_label);
+  Polytope6::Facet first;
+  if (!poly.plane_through(sorted, first)) return false;
+  thread_local std::vector<int> on;
+  on.clear();
+  for (int p = 0; p < static_cast<int>(poly.count()); ++p)
+    if (std::abs(poly.distance(first, p)) <= check) on.push_back(p);
+  if (on.size() <= 6) {
+    out = first;
+    return true;
+  }
+  std::sort(on.begin(), on.end(), by_label);
+  std::array<int, 6> pick;
+  Eigen::Matrix<double, 6, 5> basis;
+  const Eigen::Map<const Vec6> origin(poly.point(on[0]));
+  pick[0] = on[0];
+  int k = 0;
+  for (size_t i = 1; i < on.size() && k < 5; ++i) {
+    Vec6 r = Eigen::Map<const Vec6>(poly.point(on[i])) - origin;
+    for (int pass = 0; pass < 2; ++pass)
+      for (int b = 0; b < k; ++b) r -= basis.col(b).dot(r) * basis.col(b);
+    const double d = r.norm();
+    if (!(d > thin)) continue;
+    basis.col(k) = r / d;
+    pick[++k] = on[i];
+  }
+  if (k < 5) {  // no thick six among them in label order: the vertices' own plane
+    out = first;
+    return true;
+  }
+  return poly.plane_through(pick, out);
+}
+
 }  // namespace fgrasp::detail

@@ -41,4 +41,14 @@ double extend_simplex(const Wrenches& w, int* s, int size);
 /// conv(points). `nearest` gets the facet of least offset. False if any check fails.
 bool certify_hull(const Polytope6& poly, const Wrenches& points, double check, int& nearest);
 
+/// The hyperplane of the facet through six of poly's points, computed canonically: from all of
+/// poly's points within `check` of the hyperplane through v, the first six (in the order of
+/// their labels, label[p]: the point's row in W; null: p itself) whose successive residuals
+/// exceed `thin` are eliminated in that order. So one facet gives the same bits whichever search
+/// found it, whatever order it stored its vertices in, and whichever six of its points it used
+/// (facets of wrench hulls are often not simplices: one through three points of a contact's
+/// cone contains all of that contact's edges).
+bool canonical_plane(const Polytope6& poly, const std::array<int, 6>& v, const int* label,
+                     double check, double thin, Polytope6::Facet& out);
+
 }  // namespace fgrasp::detail

@@ -35,11 +35,19 @@ const char* to_string(Solver s) {
   return "?";
 }
 
-QualityResult evaluate(const Wrenches& w, Method method, Want want, const ContactLayout& layout) {
+QualityResult evaluate(const Wrenches& w, Method method, Want want, const ContactLayout& layout,
+                       const WarmStart* hint, WarmStart* record) {
+  if (record) *record = WarmStart{};
   if (method == Method::Qhull) return for_want(quality_qhull(w), want);
   const Index hull_points = method == Method::Auto ? kAutoHullPoints : Index{4095};
-  if (auto fast = fast_quality(w, want, layout, hull_points)) return for_want(*fast, want);
+  if (auto fast = fast_quality(w, want, layout, hull_points, hint, record))
+    return for_want(*fast, want);
+  if (record) *record = WarmStart{};
   return for_want(quality_qhull(w), want);
+}
+
+QualityResult evaluate(const Wrenches& w, Method method, Want want, const ContactLayout& layout) {
+  return evaluate(w, method, want, layout, nullptr, nullptr);
 }
 
 QualityResult evaluate(const Wrenches& w, Method method, Want want) {

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <Eigen/QR>
 
@@ -44,8 +45,8 @@ struct EpaOutcome {
 };
 
 // Expanding polytope: grows the inner polytope towards the facet of conv W nearest the origin.
-EpaOutcome expand(detail::Polytope6& poly, const Wrenches& w, double converge, bool stop_if_fc,
-                  double fc_threshold) {
+EpaOutcome expand(detail::Polytope6& poly, const Wrenches& w, double converge, double thin,
+                  bool stop_if_fc, double fc_threshold) {
   EpaOutcome out;
   const auto& facets = poly.facets();
   for (int step = 0; step < kMaxEpaSteps; ++step) {
@@ -71,11 +72,13 @@ EpaOutcome expand(detail::Polytope6& poly, const Wrenches& w, double converge, b
     }
     if (beyond <= converge) {
       // The certified facet's hyperplane, recomputed from its vertices (no pencil drift).
-      if (!poly.refine(nearest)) return out;
+      detail::Polytope6::Facet c;
+      if (!detail::canonical_plane(poly, facets[nearest].v, nullptr, converge, thin, c))
+        return out;
       for (Index i = 0; i < w.rows(); ++i)
-        if (poly.distance(facets[nearest], static_cast<int>(i)) > converge) return out;
+        if (poly.distance(c, static_cast<int>(i)) > converge) return out;
       out.kind = EpaOutcome::Kind::Converged;
-      out.lambda = facets[nearest].offset;
+      out.lambda = c.offset;
       return out;
     }
     if (poly.insert(support) != detail::Polytope6::Insert::Added) return out;
@@ -85,9 +88,10 @@ EpaOutcome expand(detail::Polytope6& poly, const Wrenches& w, double converge, b
 
 // Q^ of W with the origin outside conv W (near: Wolfe's minimum-norm point of conv W, run to
 // convergence): the local hull of outside_quality.hpp, or where that cannot certify its answer the
-// full hull of W. False if neither can be built and certified.
+// full hull of W. False if neither can be built and certified. `record` (if any) gets the local
+// hull's certificates.
 bool hull_min_offset(detail::Polytope6& poly, const Wrenches& w, const detail::MinNormPoint& near,
-                     double scale, double& q, int& facets, Solver& solver) {
+                     double scale, double& q, int& facets, Solver& solver, WarmStart* record) {
   const Index n = w.rows();
   const Vec6 centroid = w.colwise().mean().transpose();
   int far = 0;
@@ -107,20 +111,48 @@ bool hull_min_offset(detail::Polytope6& poly, const Wrenches& w, const detail::M
   if (!poly.reset(w.data(), n, s, kVisibleRel * scale, min_height) || !(min_height > thin))
     return false;
   solver = Solver::LocalHull;
-  if (detail::outside_min_offset(poly, w, near, scale, q, facets)) return true;
+  if (detail::outside_min_offset(poly, w, near.x, scale, q, facets, nullptr, record)) {
+    if (record) {
+      record->kind = WarmStart::Kind::Outside;
+      std::copy(s, s + 7, record->simplex.begin());
+    }
+    return true;
+  }
+  if (record) record->kind = WarmStart::Kind::None;
   solver = Solver::Hull;
   // The full hull (the local one may have reused poly), certified as certify_hull documents.
   if (!poly.reset(w.data(), n, s, kVisibleRel * scale, min_height)) return false;
   if (!poly.build_hull()) return false;
   const double check = kCheckRel * scale;
   int nearest = -1;
-  if (!detail::certify_hull(poly, w, check, nearest) || !poly.refine(nearest)) return false;
-  const auto& all = poly.facets();
+  detail::Polytope6::Facet c;
+  if (!detail::certify_hull(poly, w, check, nearest) ||
+      !detail::canonical_plane(poly, poly.facets()[nearest].v, nullptr, check, thin, c))
+    return false;
   for (Index i = 0; i < n; ++i)
-    if (poly.distance(all[nearest], static_cast<int>(i)) > check) return false;
-  q = all[nearest].offset;
+    if (poly.distance(c, static_cast<int>(i)) > check) return false;
+  q = c.offset;
   facets = poly.alive();
   return facets > 0;
+}
+
+// The warm start of hull_min_offset: the local hull from a recorded simplex, point x and facet.
+bool warm_min_offset(detail::Polytope6& poly, const Wrenches& w, const WarmStart& hint,
+                     double scale, double& q, int& facets) {
+  const Index n = w.rows();
+  for (int v : hint.simplex)
+    if (v < 0 || v >= n) return false;
+  if (hint.near_size < 1 || hint.near_size > 6) return false;
+  // Wolfe's point again, from the recorded active set (a step or two): when the nearest point
+  // lies on the recorded facet, Q^ = -|x| settles it at once.
+  const detail::MinNormPoint near =
+      detail::min_norm_point(w, -HUGE_VAL, hint.near_points.data(), hint.near_size);
+  const Vec6 x = near.x;
+  double min_height = 0.0;
+  if (!poly.reset(w.data(), n, hint.simplex.data(), kVisibleRel * scale, min_height) ||
+      !(min_height > detail::thin_threshold(n, scale)))
+    return false;
+  return detail::outside_min_offset(poly, w, x, scale, q, facets, &hint, nullptr);
 }
 
 }  // namespace
@@ -190,7 +222,7 @@ bool affine_minimum(const Wrenches& w, const int* s, int k, double* alpha) {
 }
 }  // namespace
 
-MinNormPoint min_norm_point(const Wrenches& w, double slack) {
+MinNormPoint min_norm_point(const Wrenches& w, double slack, const int* start, int start_size) {
   MinNormPoint out;
   const Index n = w.rows();
   if (n == 0) return out;
@@ -211,12 +243,28 @@ MinNormPoint min_norm_point(const Wrenches& w, double slack) {
     s[0] = static_cast<int>(p);
     lam[0] = 1.0;
   }
-  Vec6 x = w.row(s[0]).transpose();
+  if (start && start_size >= 1 && start_size <= 6) {
+    bool fits = true;
+    for (int t = 0; t < start_size; ++t) fits = fits && start[t] >= 0 && start[t] < n;
+    double alpha[7];
+    if (fits && affine_minimum(w, start, start_size, alpha)) {
+      bool positive = true;
+      for (int t = 0; t < start_size; ++t) positive = positive && alpha[t] > 0.0;
+      if (positive) {
+        size = start_size;
+        std::copy(start, start + start_size, s);
+        std::copy(alpha, alpha + start_size, lam);
+      }
+    }
+  }
+  Vec6 x = Vec6::Zero();
+  for (int t = 0; t < size; ++t) x += lam[t] * w.row(s[t]).transpose();
   const auto finish = [&](MinNormPoint::Kind kind) {
     out.kind = kind;
     out.x = x;
     out.size = size;
     std::copy(s, s + size, out.simplex);
+    std::copy(lam, lam + size, out.weights);
     return out;
   };
   for (int major = 0; major < 200; ++major) {
@@ -287,7 +335,8 @@ MinNormPoint min_norm_point(const Wrenches& w, double slack) {
 }  // namespace detail
 
 std::optional<QualityResult> fast_quality(const Wrenches& w, Want want,
-                                          const ContactLayout& layout, Index max_hull_points) {
+                                          const ContactLayout& layout, Index max_hull_points,
+                                          const WarmStart* hint, WarmStart* record) {
   using detail::MinNormPoint;
   const Index n = w.rows();
   const double scale = wrench_scale(w);
@@ -295,6 +344,17 @@ std::optional<QualityResult> fast_quality(const Wrenches& w, Want want,
   const bool signed_wanted = want == Want::Signed;
   const bool has_layout =
       layout.contacts && layout.edges > 0 && layout.count * layout.edges == n;
+  WarmStart own;  // a hint that is also the record is read before the record is written
+  if (hint && hint == record) {
+    own = *hint;
+    hint = &own;
+  }
+  if (record) {
+    record->kind = WarmStart::Kind::None;
+    record->rows = n;
+    record->near_size = 0;
+  }
+  if (hint && hint->rows != n) hint = nullptr;
 
   // 1. No interior: fewer than 7 points, or two contacts (their wrenches span a 5-D subspace).
   if (n < 7 || (has_layout && layout.count <= 2)) {
@@ -304,20 +364,74 @@ std::optional<QualityResult> fast_quality(const Wrenches& w, Want want,
     return r;
   }
   thread_local detail::Polytope6 poly;
+  // Below this Q, quality_qhull might call W flat (a ball of radius Q in conv W makes every
+  // singular value >= sqrt(2) Q; the largest is <= 2 sqrt(n) max|w|): let it decide.
+  const double flat_guard = 1.5 * std::sqrt(2.0 * n) * kRankRelTol * scale;
+  // The EPA from poly (reset on W around the origin); nullopt where it breaks or where it proves
+  // Q^ <= band (set `outside`: the caller goes on).
+  bool outside = false;
+  const auto epa = [&]() -> std::optional<QualityResult> {
+    const EpaOutcome e = expand(poly, w, kConvergeRel * scale, detail::thin_threshold(n, scale),
+                                want == Want::ForceClosure, std::max(band, flat_guard));
+    if (e.kind == EpaOutcome::Kind::Broken) return std::nullopt;
+    if (e.kind == EpaOutcome::Kind::Converged && !(e.lambda > band)) {
+      outside = true;
+      return std::nullopt;
+    }
+    if (!(e.lambda > flat_guard)) return std::nullopt;
+    if (record) {
+      record->kind = WarmStart::Kind::Inside;
+      record->inner = poly.vertices();
+    }
+    QualityResult r = certified(e.lambda, band, Solver::Epa, poly.alive());
+    // ForceClosed: a lower bound on Q above the band, so force closure is all that is certified.
+    if (e.kind == EpaOutcome::Kind::ForceClosed) r.quality = r.signed_quality = 1.0;
+    return r;
+  };
   // Q^ <= band is proven by the caller. Wolfe's algorithm run to convergence gives a point x of
   // conv W, so Q^ >= -dist(0, conv W) >= -|x|: with |x| <= band the origin is on the boundary
   // up to the band and Q^ snaps to 0 (on the Q^ = 0 plateau of a pair hyperplane through the
   // origin, about a third of Algorithm 1's evaluations). Otherwise the hull decides.
   const auto signed_outside = [&](Solver bound) -> std::optional<QualityResult> {
-    const MinNormPoint near = detail::min_norm_point(w, -HUGE_VAL);
+    // From a nearby set's active set if there is one (the same point, in fewer steps).
+    const bool warm = hint && hint->near_size > 0;
+    const MinNormPoint near = detail::min_norm_point(
+        w, -HUGE_VAL, warm ? hint->near_points.data() : nullptr, warm ? hint->near_size : 0);
+    if (record && near.size <= 6) {
+      record->near_size = near.size;
+      std::copy(near.simplex, near.simplex + near.size, record->near_points.begin());
+      std::copy(near.weights, near.weights + near.size, record->near_weights.begin());
+    }
     if (near.x.norm() <= band) return certified(0.0, band, bound, 0);
     if (n > max_hull_points) return std::nullopt;
     double q = 0.0;
     int facets = 0;
     Solver solver = Solver::Hull;
-    if (!hull_min_offset(poly, w, near, scale, q, facets, solver)) return std::nullopt;
+    if (!hull_min_offset(poly, w, near, scale, q, facets, solver, record)) return std::nullopt;
     return certified(q, band, solver, facets);
   };
+
+  // Warm starts (see WarmStart): tried first, the cold search below wherever they fail.
+  if (hint && hint->kind == WarmStart::Kind::Outside && signed_wanted && n <= max_hull_points) {
+    double q = 0.0;
+    int facets = 0;
+    // The certified facet below zero proves Q^ < 0; the local hull gives its exact value.
+    if (warm_min_offset(poly, w, *hint, scale, q, facets))
+      return certified(q, band, Solver::LocalHull, facets);
+  }
+  if (hint && hint->kind == WarmStart::Kind::Inside && hint->inner.size() >= 7) {
+    bool fits = true;
+    for (int v : hint->inner) fits = fits && v >= 0 && v < n;
+    double min_height = 0.0;
+    if (fits && poly.reset(w.data(), n, hint->inner.data(), kVisibleRel * scale, min_height)) {
+      for (size_t t = 7; t < hint->inner.size() && fits; ++t)
+        fits = poly.insert(hint->inner[t]) != detail::Polytope6::Insert::Broken;
+      // The answer's own certificate: its facet supports W and is the inner polytope's nearest,
+      // at lambda > 0, so that polytope (inside conv W) holds the origin and Q >= lambda.
+      if (fits)
+        if (auto r = epa()) return r;
+    }
+  }
 
   // 2. The contact-pair test: a supporting hyperplane through the origin, Q = 0.
   if (has_layout && detail::pair_test_rejects(w, layout))
@@ -336,30 +450,12 @@ std::optional<QualityResult> fast_quality(const Wrenches& w, Want want,
     return std::nullopt;
   double min_height = 0.0;
   if (!poly.reset(w.data(), n, s, kVisibleRel * scale, min_height)) return std::nullopt;
-  // Below this Q, quality_qhull might call W flat (a ball of radius Q in conv W makes every
-  // singular value >= sqrt(2) Q; the largest is <= 2 sqrt(n) max|w|): let it decide.
-  const double flat_guard = 1.5 * std::sqrt(2.0 * n) * kRankRelTol * scale;
-  const EpaOutcome e = expand(poly, w, kConvergeRel * scale, want == Want::ForceClosure,
-                              std::max(band, flat_guard));
-  switch (e.kind) {
-    case EpaOutcome::Kind::Broken:
-      return std::nullopt;
-    case EpaOutcome::Kind::ForceClosed: {
-      // A lower bound on Q above the band: force closure is all that is certified.
-      QualityResult r = certified(e.lambda, band, Solver::Epa, poly.alive());
-      r.quality = r.signed_quality = 1.0;
-      return r;
-    }
-    case EpaOutcome::Kind::Converged:
-      break;
-  }
-  if (e.lambda > band) {
-    if (e.lambda <= flat_guard) return std::nullopt;
-    return certified(e.lambda, band, Solver::Epa, poly.alive());
-  }
+  outside = false;
+  if (auto r = epa()) return r;
+  if (!outside) return std::nullopt;
   // Q^ <= band by the last facet. With the origin within band of conv W, also Q^ >= -band.
-  if (!signed_wanted) return certified(0.0, band, Solver::Epa, poly.alive());
-  if (mn.x.norm() <= band) return certified(0.0, band, Solver::Epa, poly.alive());
+  if (!signed_wanted || mn.x.norm() <= band)
+    return certified(0.0, band, Solver::Epa, poly.alive());
   return signed_outside(Solver::Epa);
 }
 

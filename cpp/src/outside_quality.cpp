@@ -97,7 +97,8 @@ bool wrap_facet(const Wrenches& w, const Vec6& x, double check, double thin,
 // Step 2: true if some y in w_i + cone{w_k - w_i, x - w_i} has |y| < radius (w_i then lies on
 // no facet with offset <= -radius). Lawson-Hanson active-set NNLS for min |w_i + D lambda|,
 // lambda >= 0, stopped as soon as an iterate is short enough; false also where it gives up.
-bool excluded(const Wrenches& w, Index i, const Vec6& x, double radius) {
+bool excluded(const Wrenches& w, Index i, const Vec6& x, double radius,
+              WarmStart::Cone* proof) {
   const Index n = w.rows();
   const Vec6 wi = w.row(i).transpose();
   const auto gen = [&](Index k) -> Vec6 { return (k == n ? x : Vec6(w.row(k).transpose())) - wi; };
@@ -196,39 +197,89 @@ bool excluded(const Wrenches& w, Index i, const Vec6& x, double radius) {
       mass += lam[p] * d[p].norm();
     }
     // |y| is exact up to rounding of the sum, a few ulps of its terms.
-    if (y.norm() + 1e-14 * mass < radius) return true;
+    if (y.norm() + 1e-14 * mass < radius) {
+      if (proof) {
+        proof->size = size;
+        std::copy(active, active + size, proof->gen.begin());
+        std::copy(lam, lam + size, proof->lam.begin());
+      }
+      return true;
+    }
   }
   return false;
 }
 
-}  // namespace
-
-bool outside_min_offset(Polytope6& poly, const Wrenches& w, const MinNormPoint& near,
-                        double scale, double& q, int& facets) {
+// The recorded cone point of excluded() re-evaluated on the rows of w (x: the point of conv W
+// that generator index n stands for).
+bool still_excluded(const Wrenches& w, Index i, const Vec6& x, double radius,
+                    const WarmStart::Cone& proof) {
   const Index n = w.rows();
-  const double check = kCheckRel * scale;
-  const double thin = thin_threshold(n, scale);
-  const Vec6 x = near.x;
-  const double nx = x.norm();
-  if (!(nx > 1e3 * check)) return false;
-  std::array<int, 6> verts;
-  if (!wrap_facet(w, x, check, thin, verts)) return false;
-  Polytope6::Facet upper;
-  if (!poly.plane_through(verts, upper)) return false;
-  double deepest = 0.0;  // the distance of the point of W furthest beneath the hyperplane
-  for (Index i = 0; i < n; ++i) {
-    const double di = poly.distance(upper, static_cast<int>(i));
+  const Vec6 wi = w.row(i).transpose();
+  Vec6 y = wi;
+  double mass = wi.norm();
+  for (int p = 0; p < proof.size; ++p) {
+    const int k = proof.gen[static_cast<size_t>(p)];
+    const double lam = proof.lam[static_cast<size_t>(p)];
+    if (k < 0 || k > n || !(lam >= 0.0)) return false;
+    const Vec6 d = (k == n ? x : Vec6(w.row(k).transpose())) - wi;
+    y += lam * d;
+    mass += lam * d.norm();
+  }
+  return y.norm() + 1e-14 * mass < radius;
+}
+
+// Certifies the hyperplane through six rows as a facet of conv W (all of W beneath it, its
+// vertices on it); `deepest` gets the least distance of a row (<= 0).
+bool certified_facet(const Polytope6& poly, const Wrenches& w, const std::array<int, 6>& verts,
+                     double check, double thin, Polytope6::Facet& f, double& deepest) {
+  for (int v : verts)
+    if (v < 0 || v >= w.rows()) return false;
+  if (!canonical_plane(poly, verts, nullptr, check, thin, f)) return false;
+  deepest = 0.0;
+  for (Index i = 0; i < w.rows(); ++i) {
+    const double di = poly.distance(f, static_cast<int>(i));
     if (!(di <= check)) return false;
     deepest = std::min(deepest, di);
   }
   for (int k = 0; k < 6; ++k)
-    if (!(std::abs(poly.distance(upper, verts[k])) <= check)) return false;
+    if (!(std::abs(poly.distance(f, verts[static_cast<size_t>(k)])) <= check)) return false;
+  return true;
+}
+
+}  // namespace
+
+bool outside_min_offset(Polytope6& poly, const Wrenches& w, const Vec6& x, double scale,
+                        double& q, int& facets, const WarmStart* hint, WarmStart* record) {
+  const Index n = w.rows();
+  const double check = kCheckRel * scale;
+  const double thin = thin_threshold(n, scale);
+  const double nx = x.norm();
+  if (!(nx > 1e3 * check)) return false;
+  if (hint && (hint->kind != WarmStart::Kind::Outside || hint->rows != n ||
+               hint->cones.size() != static_cast<size_t>(n)))
+    hint = nullptr;
+
+  // Step 1: the upper bound, from the hinted facet or by gift wrapping.
+  std::array<int, 6> verts;
+  Polytope6::Facet upper;
+  double deepest = 0.0;
+  bool found = hint && certified_facet(poly, w, hint->facet, check, thin, upper, deepest);
+  if (found) verts = hint->facet;
+  if (!found) {
+    if (!wrap_facet(w, x, check, thin, verts)) return false;
+    if (!certified_facet(poly, w, verts, check, thin, upper, deepest)) return false;
+  }
   const double bound = upper.offset;
+  if (record) {
+    record->facet = verts;
+    record->cones.assign(static_cast<size_t>(n), WarmStart::Cone{});
+  }
   if (bound <= -nx + check) {  // the facet through the nearest point: Q^ = -dist(0, conv W)
     q = bound;
     facets = 1;
     return true;
   }
+  // Q^ <= bound < 0 is proven; W must not be flat by quality_qhull's criterion (thin_threshold).
   if (!(bound < -check) || !(-deepest > thin)) return false;
 
   // Step 2: the points that may lie on a facet below the bound, the bound's vertices first.
@@ -238,7 +289,19 @@ bool outside_min_offset(Polytope6& poly, const Wrenches& w, const MinNormPoint& 
   const double radius = -bound - check;
   for (Index i = 0; i < n; ++i) {
     if (std::find(verts.begin(), verts.end(), static_cast<int>(i)) != verts.end()) continue;
-    if (!excluded(w, i, x, radius)) index.push_back(static_cast<int>(i));
+    if (hint) {
+      const WarmStart::Cone& proof = hint->cones[static_cast<size_t>(i)];
+      if (proof.size < 0) {  // kept last time: keep (a superset of the needed rows is safe)
+        index.push_back(static_cast<int>(i));
+        continue;
+      }
+      if (proof.size > 0 && still_excluded(w, i, x, radius, proof)) continue;
+    }
+    WarmStart::Cone* proof = record ? &record->cones[static_cast<size_t>(i)] : nullptr;
+    if (!excluded(w, i, x, radius, proof)) {
+      index.push_back(static_cast<int>(i));
+      if (proof) proof->size = -1;
+    }
   }
   const Index ns = static_cast<Index>(index.size());
   q = bound;
@@ -261,16 +324,25 @@ bool outside_min_offset(Polytope6& poly, const Wrenches& w, const MinNormPoint& 
   int nearest = -1;
   if (!certify_hull(poly, kept, check, nearest)) return false;
   const auto& all = poly.facets();
+  int best = -1;
+  Polytope6::Facet lower;
   for (int f = 0; f < static_cast<int>(all.size()); ++f) {
     if (!all[f].alive || !(all[f].offset < q)) continue;
-    if (!poly.refine(f)) return false;
-    bool supports = true;
+    Polytope6::Facet c;
+    if (!canonical_plane(poly, all[f].v, index.data(), check, thin, c)) return false;
+    bool supports = c.offset < q;
     for (Index i = 0; i < n && supports; ++i)
-      supports = w.row(i).dot(Eigen::Map<const Vec6>(all[f].normal)) - all[f].offset <= check;
+      supports = w.row(i).dot(Eigen::Map<const Vec6>(c.normal)) - c.offset <= check;
     for (int k = 0; k < 6 && supports; ++k)
-      supports = std::abs(poly.distance(all[f], all[f].v[k])) <= check;
-    if (supports && all[f].offset < q) q = all[f].offset;
+      supports = std::abs(poly.distance(c, c.v[static_cast<size_t>(k)])) <= check;
+    if (supports) {
+      q = c.offset;
+      best = f;
+      lower = c;
+    }
   }
+  if (best >= 0 && record)
+    for (int k = 0; k < 6; ++k) record->facet[k] = index[static_cast<size_t>(lower.v[k])];
   facets = poly.alive();
   return true;
 }

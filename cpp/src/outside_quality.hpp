@@ -7,7 +7,7 @@
 namespace fgrasp::detail {
 
 /// Q^ of W when the origin is outside conv W, from a point x of conv W (Wolfe's minimum-norm
-/// point, ideally run to convergence). `poly` must have been reset on W (its interior point
+/// point, ideally run to convergence, or a recorded convex combination). `poly` must have been reset on W (its interior point
 /// orients the facets). Returns false where it cannot certify an answer; the caller then builds
 /// the full hull. On success `q` is Q^ (up to the certificate slack kCheckRel * scale) and
 /// `facets` the facets of the local hull (1 where the first facet settled it).
@@ -25,7 +25,12 @@ namespace fgrasp::detail {
 ///    facet of their hull: that hull is built and certified like the full one, and each of its
 ///    facets below B that has all of W beneath it is a facet of conv W. Q^ is the least of
 ///    these offsets and B.
-bool outside_min_offset(Polytope6& poly, const Wrenches& w, const MinNormPoint& near,
-                        double scale, double& q, int& facets);
+///
+/// With a `hint` (WarmStart::Kind::Outside on the same rows) step 1 first tries the hinted
+/// facet and step 2 first re-evaluates each dropped row's recorded cone point on the new rows;
+/// rows the hint kept are kept. `record` receives the facet and the cone points of this call.
+bool outside_min_offset(Polytope6& poly, const Wrenches& w, const Vec6& x, double scale,
+                        double& q, int& facets, const WarmStart* hint = nullptr,
+                        WarmStart* record = nullptr);
 
 }  // namespace fgrasp::detail

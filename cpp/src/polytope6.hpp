@@ -59,6 +59,8 @@ class Polytope6 {
   }
 
   const std::vector<Facet>& facets() const { return facets_; }
+  Index count() const { return count_; }
+  const double* point(int p) const { return points_ + 6 * p; }
   int alive() const { return alive_; }
   const std::vector<int>& vertices() const { return vertices_; }
 

@@ -99,6 +99,12 @@ def threads_value(threads) -> int:
     return int(threads)
 
 
+def similar_value(similar) -> int:
+    if isinstance(similar, bool) or not isinstance(similar, (int, np.integer)) or similar < 1:
+        raise ValueError(f"similar: expected an integer >= 1, got {similar!r}")
+    return int(similar)
+
+
 METHODS = ("auto", "qhull", "fast")
 
 

@@ -18,6 +18,7 @@ def quality_batch(
     method: str,
     mu_per_grasp: bool,
     threads: int,
+    group: int = 1,
 ) -> npt.NDArray[np.float64]: ...
 def wrenches(
     contacts: npt.NDArray[np.float64],

@@ -7,17 +7,18 @@ import numpy.typing as npt
 
 from fgrasp import _core
 from fgrasp._args import (GraspArgs, edges_value, grasp_args, method_value, mu_values,
-                          positive_float, threads_value)
+                          positive_float, similar_value, threads_value)
 
 __all__ = ["wrenches", "quality", "force_closure"]
 
 
 def _batch(g: GraspArgs, mus: np.ndarray, *, want: str, edges, torque_scale, method, threads,
-           mu_per_grasp: bool = False) -> np.ndarray:
+           mu_per_grasp: bool = False, similar=1) -> np.ndarray:
     """One call into the core for a canonical batch: (N, K), or (N, 1) with mu_per_grasp."""
     return _core.quality_batch(g.contacts, g.normals, mus.tolist(), g.center, g.tangents,
                                edges_value(edges), positive_float(torque_scale, "torque_scale"),
-                               want, method_value(method), mu_per_grasp, threads_value(threads))
+                               want, method_value(method), mu_per_grasp, threads_value(threads),
+                               similar_value(similar))
 
 
 def _shape_result(q: np.ndarray, single: bool, scalar_mu: bool):
@@ -85,6 +86,7 @@ def quality(
     signed: bool = False,
     method: str = "auto",
     threads: int | None = None,
+    similar: int = 1,
 ) -> float | np.ndarray:
     """L1 grasp quality ``Q_mu = max(0, min_j lambda_j)`` over the facets of ``conv{w_ij}``.
 
@@ -111,12 +113,21 @@ def quality(
         ``"qhull"`` always hulls the wrenches with qhull (the reference). ``"auto"`` (default)
         and ``"fast"`` answer from the first certificate that settles the case: the
         contact-pair hyperplane or the minimum-norm point of ``conv W`` prove ``Q = 0``; an
-        expanding polytope proves ``Q`` of a force-closed grasp; a small certified 6-D hull
-        gives ``Q^`` when the origin is outside. What none certifies goes to qhull, so all three
+        expanding polytope proves ``Q`` of a force-closed grasp; with the origin outside, a
+        facet found by gift wrapping and the certified hull of the few points that could lie on
+        a lower facet give ``Q^`` (the full 6-D hull where that cannot certify). What none
+        certifies goes to qhull, so all three
         agree to 1e-9 and share the tolerance policy. ``"auto"`` hands signed qualities of large
         wrench sets (over 128 points, origin outside) to qhull, which scales better there.
     threads : int, optional
         OpenMP threads for a batch (default: all cores). Results do not depend on it.
+    similar : int
+        The batch comes in runs of this many near-identical grasps, e.g. finite-difference
+        stencils (a grasp, then its neighbours a step ``h`` away): the fast path then solves
+        each grasp of a run starting from the certificates of the run's first. Every answer is
+        still certified on its own, so results are the same (to the bit, unless two facets tie
+        within ~1e-11); only the time changes, for the better when the runs really are close
+        and for the worse when they are not. Default 1: every grasp on its own.
 
     Returns
     -------
@@ -134,7 +145,7 @@ def quality(
     g = grasp_args(contacts, normals, center, tangents)
     mus, scalar_mu = mu_values(mu)
     q = _batch(g, mus, want="signed" if signed else "quality", edges=edges,
-               torque_scale=torque_scale, method=method, threads=threads)
+               torque_scale=torque_scale, method=method, threads=threads, similar=similar)
     return _shape_result(q, g.single, scalar_mu)
 
 
@@ -149,6 +160,7 @@ def force_closure(
     tangents: npt.ArrayLike | None = None,
     method: str = "auto",
     threads: int | None = None,
+    similar: int = 1,
 ) -> bool | np.ndarray:
     """Whether each grasp is force-closed: ``Q^_mu`` above the tolerance band, i.e. ``Q_mu > 0``.
 
@@ -158,6 +170,6 @@ def force_closure(
     g = grasp_args(contacts, normals, center, tangents)
     mus, scalar_mu = mu_values(mu)
     fc = _batch(g, mus, want="force_closure", edges=edges, torque_scale=torque_scale,
-                method=method, threads=threads) > 0
+                method=method, threads=threads, similar=similar) > 0
     out = _shape_result(fc, g.single, scalar_mu)
     return bool(out) if isinstance(out, bool) else out

@@ -274,9 +274,27 @@ def _stencil(uv: np.ndarray, h: float, scheme: str) -> tuple[np.ndarray, np.ndar
     return points.reshape(G, 1 + 2 * d, m, 2), spacing
 
 
+def _signed_objective(surface: Surface, mu: float, kw: dict) -> Objective:
+    """``F_mu`` as an objective whose stencil batches warm-start in the core.
+
+    `_evaluate` passes ``similar=P`` (the stencil size) to objectives marked so: each stencil's
+    neighbours are then solved from the certificates of its centre (``fgrasp.quality``'s
+    ``similar``), which gives the same values in less time.
+    """
+    def objective(uv: np.ndarray, similar: int = 1) -> np.ndarray:
+        return F_mu(surface, uv, mu, similar=similar, **kw)
+
+    objective.stencil_groups = True  # type: ignore[attr-defined]
+    return objective
+
+
 def _evaluate(objective: Objective, points: np.ndarray) -> np.ndarray:
     G, P, m, _ = points.shape
-    values = np.asarray(objective(points.reshape(G * P, m, 2)), dtype=float)
+    flat = points.reshape(G * P, m, 2)
+    if getattr(objective, "stencil_groups", False):
+        values = np.asarray(objective(flat, similar=P), dtype=float)
+    else:
+        values = np.asarray(objective(flat), dtype=float)
     if values.shape != (G * P,):
         raise ValueError(f"objective: expected {G * P} values of shape ({G * P},) for a batch of "
                          f"shape {(G * P, m, 2)}, got shape {values.shape}")
@@ -519,7 +537,7 @@ def ascend(surface: Surface, uv: npt.ArrayLike, mu: float, *, steps: int, delta:
     """
     surface = _check_surface(surface)
     mu = _friction(mu, "mu")
-    objective = functools.partial(F_mu, surface, mu=mu, **kw)
+    objective = _signed_objective(surface, mu, kw)
     return gradient_ascent(objective, uv, steps=steps, delta=delta, h=h, rule=rule, scheme=scheme,
                            return_trajectory=return_trajectory, return_values=return_values,
                            progress=progress)
@@ -588,8 +606,9 @@ def friction_schedule(mu_start: float = 1.0, mu_end: float = 0.2, N: int = 50) -
 
 def algorithm1(surface: Surface, uv: npt.ArrayLike, *, mu_start: float = 1.0, mu_end: float = 0.2,
                N: int = 50, M: int = 40, delta: float = 0.05, h: float = FD_STEP,
-               rule: str = "normalized", scheme: str = "forward", return_trajectory: bool = False,
-               return_values: bool = False, progress: bool | str = False, **kw):
+               rule: str = "normalized", scheme: str = "forward", levels: range | None = None,
+               return_trajectory: bool = False, return_values: bool = False,
+               progress: bool | str = False, **kw):
     """Algorithm 1 (Sec. III-C): ascent of ``F_mu`` while ``mu`` descends to ``mu_end``.
 
     For ``i = 0..N-1``: ``mu = mu_start - i/(N-1) (mu_start - mu_end)`` (`friction_schedule`)
@@ -609,6 +628,11 @@ def algorithm1(surface: Surface, uv: npt.ArrayLike, *, mu_start: float = 1.0, mu
         Ascent steps per friction value, >= 0 (the paper's 40).
     delta, h, rule, scheme, progress
         As in `gradient_ascent` (the paper's delta = 0.05).
+    levels : range, optional
+        Run only these friction values of the schedule (a ``range`` of indices in ``0..N-1``
+        with step 1; default all N). Consecutive ranges, each started from the previous one's
+        result, give exactly one full call: that is how a long run is checkpointed.  The
+        trajectory and values then cover these levels only.
     return_trajectory : bool
         Also return the ``N M + 1`` iterates, ``(N M + 1, G, m, 2)``.
     return_values : bool
@@ -631,18 +655,24 @@ def algorithm1(surface: Surface, uv: npt.ArrayLike, *, mu_start: float = 1.0, mu
     _, delta, h = _check_ascent(M, delta, h, rule)
     _check_scheme(scheme)
     uv = _check_uv(uv)
+    if levels is None:
+        levels = range(len(mus))
+    if not isinstance(levels, range) or levels.step != 1 or not (
+            0 <= levels.start <= levels.stop <= len(mus)):
+        raise ValueError(f"levels: expected a range of step 1 within range({len(mus)}), got {levels!r}")
+    last = levels.stop - 1
     trajectory = [uv] if return_trajectory else None
     values = [] if return_values else None
-    bar = _progress_bar(progress, len(mus) * M, "Algorithm 1")
+    bar = _progress_bar(progress, len(levels) * M, "Algorithm 1")
     try:
-        for i, mu in enumerate(mus):
-            objective = functools.partial(F_mu, surface, mu=float(mu), **kw)
+        for i in levels:
+            objective = _signed_objective(surface, float(mus[i]), kw)
             stage = [] if values is not None else None
             uv = _ascent(objective, uv, M, delta, h, rule, trajectory, stage, bar, scheme)
             if values is not None:
                 # Rows at the iterates of this stage, under its mu; the stage's last row (its
                 # end point) is the next stage's first, so only the final stage keeps it.
-                values.extend(stage if i == len(mus) - 1 else stage[:-1])
+                values.extend(stage if i == last else stage[:-1])
     finally:
         if bar is not None:
             bar.close()

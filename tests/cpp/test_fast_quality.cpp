@@ -299,6 +299,133 @@ TEST_CASE("the local hull gives Q^ outside force closure as qhull does, -|x| at 
                                      << ", local hull " << local << ", full hull " << full);
 }
 
+namespace {
+// A finite-difference neighbour of g: one contact (and its normal) moved by about h.
+Grasp neighbour(const Grasp& g, std::mt19937_64& rng, double h) {
+  std::normal_distribution<double> gauss;
+  Grasp n = g;
+  const Index i = std::uniform_int_distribution<Index>(0, g.contacts.rows() - 1)(rng);
+  for (int c = 0; c < 3; ++c) {
+    n.contacts(i, c) += h * gauss(rng);
+    n.normals(i, c) += h * gauss(rng);
+  }
+  return n;
+}
+}  // namespace
+
+TEST_CASE("warm starts give the cold answers on finite-difference neighbours") {
+  // Each neighbour is solved cold and warm-started from its base grasp's certificates: the
+  // answers must agree to the bit (the final hyperplane is eliminated from its vertices in index
+  // order either way) unless two facets tie, and always within the certificate slack.
+  std::mt19937_64 rng(321);
+  std::map<WarmStart::Kind, int> hinted;
+  int compared = 0, bitwise = 0;
+  const double mus[3] = {0.3, 1.0, 2.0};
+  for (int k = 0; k < 600; ++k) {
+    const Grasp base = test::random_grasp(rng, 3);
+    const double mu = mus[k % 3];
+    const Wrenches w0 = wrench_points(base, mu);
+    const ContactLayout layout0{base.contacts.data(), 3, 8};
+    for (Want want : {Want::Signed, Want::Quality, Want::ForceClosure}) {
+      WarmStart rec;
+      const auto r0 = fast_quality(w0, want, layout0, 4095, nullptr, &rec);
+      const auto plain = fast_quality(w0, want, layout0);
+      REQUIRE(r0.has_value() == plain.has_value());
+      if (r0) REQUIRE(r0->signed_quality == plain->signed_quality);  // recording changes nothing
+      ++hinted[rec.kind];
+      for (int j = 0; j < 6; ++j) {
+        const Grasp g = neighbour(base, rng, 1e-4);
+        const Wrenches w = wrench_points(g, mu);
+        const ContactLayout layout{g.contacts.data(), 3, 8};
+        const auto cold = fast_quality(w, want, layout);
+        const auto warm = fast_quality(w, want, layout, 4095, &rec, nullptr);
+        const QualityResult ref = cold ? *cold : quality_qhull(w);
+        const QualityResult got = warm ? *warm : quality_qhull(w);
+        const double scale = std::max(1.0, w.rowwise().norm().maxCoeff());
+        ++compared;
+        bitwise += got.signed_quality == ref.signed_quality && got.quality == ref.quality;
+        REQUIRE(got.force_closed == ref.force_closed);
+        REQUIRE(std::abs(got.signed_quality - ref.signed_quality) <= 1e-11 * scale);
+        REQUIRE(std::abs(got.quality - ref.quality) <= 1e-11 * scale);
+      }
+    }
+  }
+  INFO("hints: none " << hinted[WarmStart::Kind::None] << ", inside " << hinted[WarmStart::Kind::Inside]
+                      << ", outside " << hinted[WarmStart::Kind::Outside] << "; bit-identical "
+                      << bitwise << " of " << compared);
+  CHECK(hinted[WarmStart::Kind::Inside] > 150);
+  CHECK(hinted[WarmStart::Kind::Outside] > 200);
+  CHECK(bitwise >= compared - compared / 1000);
+}
+
+TEST_CASE("a hint that does not fit changes nothing") {
+  // Hints from unrelated grasps, and corrupted ones (indices out of range, negative or NaN
+  // weights, a wrong row count), only cost time: the answers are those of the cold search.
+  std::mt19937_64 rng(322);
+  WarmStart other;
+  for (int k = 0; k < 400; ++k) {
+    const Grasp g = test::random_grasp(rng, 3);
+    const Wrenches w = wrench_points(g, 0.7);
+    const ContactLayout layout{g.contacts.data(), 3, 8};
+    WarmStart bad = other;
+    switch (k % 4) {
+      case 1:
+        for (int& v : bad.inner) v = (v * 7 + 3) % 40 - 8;  // some out of range
+        bad.facet[k % 6] = 24 + k % 3;
+        break;
+      case 2:
+        bad.near_weights.fill(std::nan(""));
+        bad.simplex.fill(-1);
+        for (auto& c : bad.cones)
+          if (c.size > 0) c.lam[0] = -1.0;
+        break;
+      case 3:
+        bad.rows = 23;
+        break;
+      default:
+        break;
+    }
+    const auto cold = fast_quality(w, Want::Signed, layout);
+    const auto warm = fast_quality(w, Want::Signed, layout, 4095, &bad, &other);
+    const double ref = cold ? cold->signed_quality : quality_qhull(w).signed_quality;
+    const double got = warm ? warm->signed_quality : quality_qhull(w).signed_quality;
+    REQUIRE(std::abs(got - ref) <= 1e-11 * std::max(1.0, w.rowwise().norm().maxCoeff()));
+  }
+}
+
+TEST_CASE("batches of near-identical runs (group) give the ungrouped values, for any thread count") {
+  std::mt19937_64 rng(323);
+  std::vector<double> contacts, normals;
+  const int bases = 60, group = 7, m = 3;
+  for (int b = 0; b < bases; ++b) {
+    const Grasp base = test::random_grasp(rng, m);
+    for (int j = 0; j < group; ++j) {
+      const Grasp g = j == 0 ? base : neighbour(base, rng, 1e-4);
+      contacts.insert(contacts.end(), g.contacts.data(), g.contacts.data() + 3 * m);
+      normals.insert(normals.end(), g.normals.data(), g.normals.data() + 3 * m);
+    }
+  }
+  GraspBatchView v;
+  v.contacts = contacts.data();
+  v.normals = normals.data();
+  v.count = bases * group;
+  v.contacts_per_grasp = m;
+  for (Want want : {Want::Signed, Want::Quality, Want::ForceClosure}) {
+    BatchOptions o;
+    o.chunk = 50;  // not a multiple of the group: runs must still stay whole
+    MatrixRM plain, one, two;
+    REQUIRE(quality_batch(v, {0.4, 1.0}, o, want, plain));
+    o.group = group;
+    o.threads = 1;
+    REQUIRE(quality_batch(v, {0.4, 1.0}, o, want, one));
+    o.threads = 2;
+    REQUIRE(quality_batch(v, {0.4, 1.0}, o, want, two));
+    REQUIRE(one == two);
+    REQUIRE((one - plain).cwiseAbs().maxCoeff() <= 1e-11 * 10.0);
+    CHECK((one.array() == plain.array()).count() >= plain.size() - plain.size() / 200);
+  }
+}
+
 TEST_CASE("fast batches are bit-identical for 1 and 2 threads") {
   std::mt19937_64 rng(306);
   std::vector<double> contacts, normals;

@@ -172,6 +172,8 @@ def test_degenerate_sets_have_defined_results(rng, capfd):
         (dict(tangents=np.zeros((3, 3))), "tangents"),
         (dict(torque_scale=0.0), "torque_scale"),
         (dict(threads=0), "threads"),
+        (dict(similar=0), "similar"),
+        (dict(similar=2.5), "similar"),
         (dict(contacts="abc"), "contacts"),
         (dict(mu=1e200), "mu"),
         (dict(contacts=np.full((3, 3), 1e200)), "contacts"),

@@ -428,3 +428,13 @@ def test_fig1_pair_rule_on_hand_built_values():
     assert select_pair(*v.T) == (0, 2)  # the admissible rival with the largest S ratio
     v[0, 0] = 0.0  # nothing stable at 0.2 except triple 4
     assert select_pair(*v.T) is None
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_contact_frame_is_point_normal_and_cone_tangent(name):
+    s = SURFACES[name]
+    uv = _grid(7, 11)
+    point, normal, tangent = s.contact_frame(uv)
+    assert np.array_equal(point, s.point(uv))
+    assert np.array_equal(normal, s.normal(uv))
+    assert np.array_equal(tangent, s.cone_tangent(uv))

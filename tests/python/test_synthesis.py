@@ -233,3 +233,37 @@ def test_algorithm1_raises_the_stable_share_at_low_friction():
     after = stable(sy.algorithm1(s, x, N=8, M=8, delta=0.05))
     assert before <= 0.05
     assert after >= before + 0.3
+
+
+def test_algorithm1_in_stages_is_one_run():
+    # Consecutive level ranges, each from the previous result, equal one call; a batch of
+    # several runs equals the runs one by one (the Fig. 10 experiment relies on both).
+    s = SURFACES["box"]
+    x = _triples("box", 6, seed=3)
+    y = _triples("box", 6, seed=4)
+    whole = sy.algorithm1(s, x, N=6, M=3)
+    staged = x
+    for levels in (range(0, 2), range(2, 5), range(5, 6)):
+        staged = sy.algorithm1(s, staged, N=6, M=3, levels=levels)
+    assert np.array_equal(whole, staged)
+    both = sy.algorithm1(s, np.concatenate([x, y]), N=6, M=3)
+    assert np.array_equal(both[: len(x)], whole)
+    assert np.array_equal(both[len(x):], sy.algorithm1(s, y, N=6, M=3))
+    for bad in (range(0, 7), range(0, 6, 2), [0, 1], range(-1, 2)):
+        with pytest.raises(ValueError, match="^levels"):
+            sy.algorithm1(s, x, N=6, M=3, levels=bad)
+
+
+def test_stencil_batches_warm_start_to_the_same_values():
+    # gradient_ascent hands F_mu its stencils as runs of 1 + 2m near-identical grasps
+    # (similar=7): the values must be those of grasps solved one by one.
+    s = SURFACES["bottle"]
+    x = _triples("bottle", 8, seed=11)
+    points, _ = sy._stencil(x, sy.FD_STEP, "forward")
+    flat = points.reshape(-1, 3, 2)
+    for mu in (0.2, 0.6, 1.0):
+        grouped = sy.F_mu(s, flat, mu, similar=points.shape[1])
+        alone = sy.F_mu(s, flat, mu)
+        scale = np.abs(alone).max() + 1.0
+        assert np.abs(grouped - alone).max() <= 1e-11 * scale
+        assert np.mean(grouped == alone) >= 0.99

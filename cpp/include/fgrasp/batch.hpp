@@ -25,6 +25,11 @@ struct BatchOptions {
   int threads = 0;     ///< OpenMP threads; <= 0: OpenMP's default
   Index chunk = 2048;  ///< grasps between two calls of the interrupt poll
   bool mu_per_grasp = false;  ///< mus holds one value per grasp (N); out is then N x 1
+  /// Grasps come in runs of this many near-identical ones (finite-difference stencils: the
+  /// grasp, then its neighbours): within a run, each grasp's evaluation (per friction value)
+  /// warm-starts from the certificates of the run's first (fast_quality's WarmStart). Only the
+  /// time changes, and the result only where two facets tie within the certificate slack.
+  Index group = 1;
 };
 
 /// Called from the calling thread between chunks with the number of grasps done so far; return

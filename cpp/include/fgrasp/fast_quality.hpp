@@ -3,11 +3,35 @@
 // expanding-polytope solver for Q when the origin is inside conv W, and a small certified 6-D
 // hull for the signed Q^ when it is outside. qhull (quality_qhull) stays the reference and the
 // fallback for everything this path cannot certify.
+#include <array>
 #include <optional>
+#include <vector>
 
 #include "fgrasp/quality.hpp"
 
 namespace fgrasp {
+
+/// Certificates of one fast_quality call, to start the next on a nearby wrench set from (see
+/// fast_quality). Indices are rows of the wrench set; a cone generator index equal to `rows`
+/// stands for the point x of conv W given by `near_points` and `near_weights`.
+struct WarmStart {
+  enum class Kind { None, Inside, Outside };
+  Kind kind = Kind::None;
+  Index rows = 0;
+  std::vector<int> inner;          ///< Inside: the EPA polytope's vertices in insertion order
+  std::array<int, 7> simplex{};    ///< Outside: the simplex of W that orients the facets
+  std::array<int, 6> facet{};      ///< Outside: the facet that gave Q^
+  int near_size = 0;               ///< Wolfe's point x = sum_t near_weights[t] w[near_points[t]]
+                                   ///< where the origin was outside or on the boundary (0: none)
+  std::array<int, 7> near_points{};
+  std::array<double, 7> near_weights{};
+  struct Cone {                    ///< w_i + sum_k lam[k] (g_k - w_i) dropped row i
+    int size = 0;                  ///< 0: not tested; -1: tested and kept
+    std::array<int, 6> gen{};
+    std::array<double, 6> lam{};
+  };
+  std::vector<Cone> cones;         ///< Outside: one per row
+};
 
 /// Method::Auto computes the signed quality of wrench sets larger than this with qhull when the
 /// origin is outside conv W: a simplicial hull of many points has many more facets than qhull's
@@ -67,9 +91,20 @@ inline constexpr Index kAutoHullPoints = 128;
 /// Thin simplices, topology errors and iteration or size limits give std::nullopt.
 /// Throws nothing beyond std::bad_alloc. Uses thread_local work buffers only: reentrant, and the
 /// result depends on nothing but the arguments.
+///
+/// Warm starts: `record` (if given) receives the certificates of this call, and a later call on
+/// a nearby wrench set (the same rows moved a little, as in a finite-difference stencil) given
+/// them as `hint` starts its search there: the EPA from the recorded inner polytope, the signed
+/// Q^ outside force closure from the recorded facet and the recorded cone points of the points
+/// it dropped (outside_quality.hpp). Each warm answer is certified from scratch, and the answer's
+/// hyperplane is always recomputed from its six vertices in index order, so a hint changes the
+/// result only where two facets tie within the certificate slack; a hint that does not fit
+/// costs the time to find that out, and the cold search runs.
 std::optional<QualityResult> fast_quality(const Wrenches& w, Want want,
                                           const ContactLayout& layout = {},
-                                          Index max_hull_points = 4095);
+                                          Index max_hull_points = 4095,
+                                          const WarmStart* hint = nullptr,
+                                          WarmStart* record = nullptr);
 
 namespace detail {
 
@@ -84,13 +119,18 @@ struct MinNormPoint {
   Kind kind = Kind::Failed;
   Vec6 x = Vec6::Zero();   ///< the last iterate: a point of conv W
   int simplex[7] = {};     ///< the active set (row indices)
+  double weights[7] = {};  ///< x's convex weights on the active set (up to rounding)
   int size = 0;            ///< its size
 };
 
 /// Wolfe's minimum-norm-point algorithm on the rows of w, stopping at the first iterate that
 /// separates by the given slack (Separated), at a full simplex around the origin (Inside) or at
 /// convergence (Touching). Deterministic; throws nothing.
-MinNormPoint min_norm_point(const Wrenches& w, double slack);
+/// `start` (optional, `start_size` <= 6 rows, e.g. a nearby set's active set) replaces the
+/// nearest row as the first iterate when the least-norm point of its affine hull has positive
+/// weights; the result is the same point, reached in fewer steps.
+MinNormPoint min_norm_point(const Wrenches& w, double slack, const int* start = nullptr,
+                            int start_size = 0);
 
 /// The contact-pair test (step 2 of fast_quality): true if some pair hyperplane through the
 /// origin has every wrench of the other contacts on one side (up to rounding), proving Q = 0.

@@ -99,6 +99,14 @@ QualityResult evaluate(const Wrenches& w, Method method, Want want);
 /// count * edges differs from w.rows() is ignored.
 QualityResult evaluate(const Wrenches& w, Method method, Want want, const ContactLayout& layout);
 
+struct WarmStart;  // fast_quality.hpp
+
+/// As above, warm-started from `hint` and recording this call's certificates into `record`
+/// (either may be null; Method::Qhull ignores both). See fast_quality for what they change:
+/// the time, and the result only where two facets tie within the certificate slack.
+QualityResult evaluate(const Wrenches& w, Method method, Want want, const ContactLayout& layout,
+                       const WarmStart* hint, WarmStart* record);
+
 /// Convenience: quality of one grasp at friction mu.
 QualityResult quality(const Grasp& grasp, double mu, const WrenchOptions& options = {});
 

@@ -20,7 +20,7 @@ from typing import Any, Callable, Iterable
 import numpy as np
 
 # Bump when a change to the code changes what an unchanged parameter set computes.
-CACHE_VERSION = 1
+CACHE_VERSION = 2
 
 SCALES = ("quick", "paper")
 
@@ -147,6 +147,53 @@ class Context:
 
         return tqdm(iterable, desc=desc, total=total, disable=None if self._progress else True,
                     leave=False, dynamic_ncols=True)
+
+    def workers(self) -> int:
+        """How many independent chains `run_chains` runs at once: the run's thread count."""
+        return self.threads or os.cpu_count() or 1
+
+    def run_chains(self, chains: list[list[Callable[[int | None], None]]], *, desc: str) -> None:
+        """Run independent chains of steps, each in order, `workers` chains at a time.
+
+        A step is called with the thread count its core calls should use: 1 when chains run
+        side by side (each on its own core, so Python's share of one chain overlaps the core
+        calls of another), the run's ``threads`` otherwise. One progress bar counts the steps.
+        Steps should cache themselves (`step`): on Ctrl-C the running steps finish and are
+        kept, the others are dropped, and KeyboardInterrupt is raised again.
+        """
+        import threading
+        from concurrent.futures import FIRST_EXCEPTION, ThreadPoolExecutor, wait
+
+        workers = min(self.workers(), len(chains))
+        threads = 1 if workers > 1 else self.threads
+        bar = self.progress(range(sum(len(c) for c in chains)), desc=desc)
+        lock, stop = threading.Lock(), threading.Event()
+
+        def run(chain):
+            for step in chain:
+                if stop.is_set():
+                    return
+                step(threads)
+                with lock:
+                    bar.update(1)
+
+        try:
+            if workers <= 1:
+                for chain in chains:
+                    run(chain)
+                return
+            with ThreadPoolExecutor(max_workers=workers) as pool:
+                futures = [pool.submit(run, chain) for chain in chains]
+                try:
+                    done, _ = wait(futures, return_when=FIRST_EXCEPTION)
+                    for f in done:
+                        f.result()  # the first error, if any
+                finally:
+                    stop.set()
+                    for f in futures:
+                        f.cancel()
+        finally:
+            bar.close()
 
     def subseed(self, *parts: Any) -> int:
         """A seed derived from the run's seed and ``parts``, stable across runs and machines."""

@@ -321,30 +321,68 @@ def _stable(surface, uv, mu, ctx) -> np.ndarray:
                                            tangents=surface.cone_tangent(uv), **_kw(ctx)))
 
 
+# Checkpoints of Fig. 10: Algorithm 1 in stages of this many friction values, the baseline in
+# stages of this many steps (a stage continues from the previous one's result, so the stages
+# together are one run: see algorithm1's `levels`).
+_ALG1_STAGE_LEVELS = 5
+_PLAIN_STAGE_STEPS = 50
+_FIG10_BLOCK = 5
+
+
 def _alg1_run(p: dict, ctx: Context) -> Result:
-    common = dict(delta=p["delta"], h=p["h"], rule=p["rule"], scheme=p["scheme"], **_kw(ctx))
+    common = dict(delta=p["delta"], h=p["h"], rule=p["rule"], scheme=p["scheme"])
     pct = {(n, k): [] for n in p["surfaces"] for k in ("random", "plain", "alg1")}
     arrays: dict = {}
-    jobs = [(n, run, what) for n in p["surfaces"] for run in range(p["runs"]) for what in ("plain", "alg1")]
-    for name, run, what in ctx.progress(jobs, desc="Fig. 10: Algorithm 1 and plain ascent"):
+    triples = math.comb(p["contacts"], 3)
+    # The runs of a surface ascend in batches of _FIG10_BLOCK runs (the grasps are independent:
+    # the same result as run by run, with a fraction of the per-call cost), each method and
+    # block a chain of checkpointed stages; the chains run side by side.
+    alg1_stages = [range(a, min(a + _ALG1_STAGE_LEVELS, p["N"])) for a in range(0, p["N"], _ALG1_STAGE_LEVELS)]
+    plain_stages = [min(_PLAIN_STAGE_STEPS, p["plain_steps"] - a)
+                    for a in range(0, p["plain_steps"], _PLAIN_STAGE_STEPS)]
+    start: dict = {}
+    for name in p["surfaces"]:
+        runs = [fs.SURFACES[name].sample(p["contacts"], seed=ctx.subseed("fig10", name, run))[0]
+                for run in range(p["runs"])]
+        start[name] = np.concatenate([uv[fs.all_triples(p["contacts"])] for uv in runs])
+    blocks = [range(a, min(a + _FIG10_BLOCK, p["runs"])) for a in range(0, p["runs"], _FIG10_BLOCK)]
+    x: dict = {}
+
+    def stage(name, what, block, key, arg):
         surface = fs.SURFACES[name]
-        uv, _, _ = surface.sample(p["contacts"], seed=ctx.subseed("fig10", name, run))
-        x = uv[fs.all_triples(p["contacts"])]
+        rows = slice(block.start * triples, block.stop * triples)
 
-        def compute(x=x, what=what):
+        def run(threads):
+            here = x.get((name, what, block.start), start[name][rows])
             if what == "plain":
-                end = sy.ascend(surface, x, p["mu_end"], steps=p["plain_steps"], **common)
+                def compute():
+                    return {"x": sy.ascend(surface, here, p["mu_end"], steps=arg, threads=threads, **common)}
             else:
-                end = sy.algorithm1(surface, x, mu_start=p["mu_start"], mu_end=p["mu_end"], N=p["N"], M=p["M"],
-                                    **common)
-            return {"end": end, "stable": _stable(surface, end, p["mu_end"], ctx),
-                    "q_hat": sy.F_mu(surface, end, p["mu_end"], **_kw(ctx))}
+                def compute():
+                    return {"x": sy.algorithm1(surface, here, mu_start=p["mu_start"], mu_end=p["mu_end"], N=p["N"],
+                                               M=p["M"], levels=arg, threads=threads, **common)}
+            x[name, what, block.start] = ctx.step(f"{name}-{what}-runs{block.start}-{key}", compute)["x"]
+        return run
 
-        r = ctx.step(f"{name}-{run}-{what}", compute)
-        if what == "plain":
-            pct[name, "random"].append(100.0 * float(np.mean(_stable(surface, x, p["mu_end"], ctx))))
-        pct[name, what].append(100.0 * float(np.mean(r["stable"])))
-        arrays[f"{name}_{run}_{what}_end"] = r["end"]
+    chains = [[stage(n, "plain", blk, k, steps) for k, steps in enumerate(plain_stages)]
+              for n in p["surfaces"] for blk in blocks]
+    chains += [[stage(n, "alg1", blk, levels.start, levels) for levels in alg1_stages]
+               for n in p["surfaces"] for blk in blocks]
+    ctx.run_chains(chains, desc="Fig. 10: Algorithm 1 and plain ascent")
+    for name in p["surfaces"]:
+        surface = fs.SURFACES[name]
+        ends = {"random": start[name]}
+        for what in ("plain", "alg1"):
+            ends[what] = np.concatenate([x.get((name, what, blk.start), start[name][blk.start * triples:
+                                                                                   blk.stop * triples])
+                                         for blk in blocks])
+        stable = {k: _stable(surface, end, p["mu_end"], ctx) for k, end in ends.items()}
+        for run in range(p["runs"]):
+            rows = slice(run * triples, (run + 1) * triples)
+            for k in ends:
+                pct[name, k].append(100.0 * float(np.mean(stable[k][rows])))
+            for what in ("plain", "alg1"):
+                arrays[f"{name}_{run}_{what}_end"] = ends[what][rows]
     numbers: dict = {}
     for name in p["surfaces"]:
         numbers[name] = {}
