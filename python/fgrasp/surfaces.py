@@ -116,6 +116,10 @@ class Surface:
         Partial derivatives of ``f``, same calling convention.  When omitted, a 4th-order
         central difference with step ``fd_step`` is used (complex-step is unavailable for an
         arbitrary Python ``f``).
+    derivatives : callable, optional
+        ``derivatives(u, theta) -> (f, f_u, f_theta)`` in one call, for radius functions whose
+        partial derivatives share most of their terms (the built-in surfaces); used instead of
+        ``f_u`` and ``f_theta`` for normals and tangents, and must agree with ``f``.
     name : str
         Label used in plots and ``SURFACES``.
     fd_step : float
@@ -135,13 +139,14 @@ class Surface:
     _: dataclasses.KW_ONLY
     f_u: RadiusFunction | None = None
     f_theta: RadiusFunction | None = None
+    derivatives: Callable[[FloatArray, FloatArray], tuple] | None = None
     name: str = "surface"
     fd_step: float = FD_STEP
 
     def __post_init__(self) -> None:
         if not callable(self.f):
             raise ValueError(f"f must be callable, got {type(self.f).__name__}")
-        for label in ("f_u", "f_theta"):
+        for label in ("f_u", "f_theta", "derivatives"):
             fn = getattr(self, label)
             if fn is not None and not callable(fn):
                 raise ValueError(f"{label} must be callable or None, got {type(fn).__name__}")
@@ -183,6 +188,12 @@ class Surface:
         return np.array(_call(self.f, u, th, "f"))
 
     def _derivatives(self, u: FloatArray, th: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        if self.derivatives is not None:
+            parts = self.derivatives(u, th)
+            if not isinstance(parts, tuple) or len(parts) != 3:
+                raise ValueError("derivatives must return a tuple (f, f_u, f_theta)")
+            shape = np.broadcast(u, th).shape
+            return tuple(np.broadcast_to(np.asarray(p, dtype=float), shape) for p in parts)
         f = _call(self.f, u, th, "f")
         if self.f_u is not None:
             fu = _call(self.f_u, u, th, "f_u")
@@ -546,12 +557,17 @@ def _ipow(x: FloatArray, n: int) -> FloatArray:
 
 def _revolution(parts, a: float, b: float, name: str) -> Surface:
     """A surface of revolution from ``parts(u) -> (f, f_u)``, independent of theta."""
+    def derivatives(u, t):
+        r, dr = parts(u)
+        return r + 0.0 * t, dr + 0.0 * t, np.zeros(np.broadcast(u, t).shape)
+
     return Surface(
         lambda u, t: parts(u)[0] + 0.0 * t,
         a,
         b,
         f_u=lambda u, t: parts(u)[1] + 0.0 * t,
         f_theta=lambda u, t: np.zeros(np.broadcast(u, t).shape),
+        derivatives=derivatives,
         name=name,
     )
 
@@ -621,8 +637,15 @@ def box() -> Surface:
         0.17,
         f_u=lambda u, t: _superellipse(t, p, ax, ay)[0] * profile(u)[1],
         f_theta=lambda u, t: _superellipse(t, p, ax, ay)[1] * profile(u)[0],
+        derivatives=lambda u, t: _products(_superellipse(t, p, ax, ay), profile(u)),
         name="box",
     )
+
+
+def _products(radial, profile):
+    """(f, f_u, f_theta) of f = rho(theta) g(u) from (rho, rho') and (g, g')."""
+    (r, dr), (g, dg) = radial, profile
+    return r * g, r * dg, dr * g
 
 
 def twisted_tube() -> Surface:
@@ -646,7 +669,13 @@ def twisted_tube() -> Surface:
     def f_theta(u, t):
         return (s0 + (s1 - s0) * u) * _superellipse(t - tau * u, p, 1.0, 1.0)[1]
 
-    return Surface(f, -0.6, 0.6, f_u=f_u, f_theta=f_theta, name="twisted_tube")
+    def derivatives(u, t):
+        r, dr = _superellipse(t - tau * u, p, 1.0, 1.0)
+        scale = s0 + (s1 - s0) * u
+        return scale * r, (s1 - s0) * r - tau * scale * dr, scale * dr
+
+    return Surface(f, -0.6, 0.6, f_u=f_u, f_theta=f_theta, derivatives=derivatives,
+                   name="twisted_tube")
 
 
 SURFACES: dict[str, Surface] = {

@@ -3,6 +3,7 @@ their area-uniform sampling and the enumeration of contact triples."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -438,3 +439,25 @@ def test_contact_frame_is_point_normal_and_cone_tangent(name):
     assert np.array_equal(point, s.point(uv))
     assert np.array_equal(normal, s.normal(uv))
     assert np.array_equal(tangent, s.cone_tangent(uv))
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_joint_derivatives_equal_the_separate_ones(name):
+    s = SURFACES[name]
+    uv = _grid(9, 13)
+    u, th = uv[..., 0], uv[..., 1]
+    f, fu, ft = s.derivatives(u, th)
+    assert np.array_equal(np.broadcast_to(f, u.shape), np.broadcast_to(s.f(u, th), u.shape))
+    assert np.array_equal(np.broadcast_to(fu, u.shape), np.broadcast_to(s.f_u(u, th), u.shape))
+    assert np.array_equal(np.broadcast_to(ft, u.shape), np.broadcast_to(s.f_theta(u, th), u.shape))
+    separate = dataclasses.replace(s, derivatives=None)
+    assert np.array_equal(s.normal(uv), separate.normal(uv))
+    assert np.array_equal(s.cone_tangent(uv), separate.cone_tangent(uv))
+
+
+def test_derivatives_must_return_three_arrays():
+    bad = Surface(lambda u, t: 1.0 + 0.0 * u, -0.5, 0.5, derivatives=lambda u, t: (u, t))
+    with pytest.raises(ValueError, match="derivatives"):
+        bad.normal(_grid(3, 3))
+    with pytest.raises(ValueError, match="derivatives"):
+        Surface(lambda u, t: 1.0 + 0.0 * u, -0.5, 0.5, derivatives=3)

@@ -364,9 +364,10 @@ def _alg1_run(p: dict, ctx: Context) -> Result:
             x[name, what, block.start] = ctx.step(f"{name}-{what}-runs{block.start}-{key}", compute)["x"]
         return run
 
-    chains = [[stage(n, "plain", blk, k, steps) for k, steps in enumerate(plain_stages)]
+    # The long chains first, so that the short ones fill the cores at the end.
+    chains = [[stage(n, "alg1", blk, levels.start, levels) for levels in alg1_stages]
               for n in p["surfaces"] for blk in blocks]
-    chains += [[stage(n, "alg1", blk, levels.start, levels) for levels in alg1_stages]
+    chains += [[stage(n, "plain", blk, k, steps) for k, steps in enumerate(plain_stages)]
                for n in p["surfaces"] for blk in blocks]
     ctx.run_chains(chains, desc="Fig. 10: Algorithm 1 and plain ascent")
     for name in p["surfaces"]:
