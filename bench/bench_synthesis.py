@@ -98,12 +98,12 @@ def main() -> None:
                                                       "plain_steps": a.plain_steps}})
             wall = time.perf_counter() - t0
             numbers = json.loads((Path(out) / "results.json").read_text())
-        r = numbers["experiments"]["fig10_algorithm1"]["numbers"] if "experiments" in numbers else numbers
+        r = numbers["experiments"]["fig10_algorithm1"]["results"]
         print(f"Fig. 10 end to end: {a.runs} runs per surface, N {a.N}, M {a.M}, baseline {a.plain_steps} steps: "
               f"{evals / 1e6:.2f} M evaluations in {wall:.1f} s = {wall / 60:.2f} min "
               f"({1e6 * wall / evals:.2f} us per evaluation, everything included)")
         for name in SURFACE_NAMES:
-            d = _find(r, name)
+            d = r[name]
             if d:
                 print(f"  {name:7s} % stable at mu = 0.2, mean over runs: random {d['random']['mean']:.1f}  "
                       f"plain {d['plain']['mean']:.1f}  Alg. 1 {d['alg1']['mean']:.1f}")
@@ -120,18 +120,6 @@ def main() -> None:
         print(f"per evaluation on Alg. 1 stencils, {variant:16s} {1e6 * cost:8.2f} us -> paper-scale Fig. 10 "
               f"({paper_evals / 1e6:.1f} M evaluations): {cost * paper_evals:8.0f} s = {cost * paper_evals / 60:.1f} "
               f"min (extrapolated)")
-
-
-def _find(tree, name):
-    """The per-surface numbers of the fig10 result, wherever results.json nests them."""
-    if isinstance(tree, dict):
-        if name in tree and isinstance(tree[name], dict) and "alg1" in tree[name]:
-            return tree[name]
-        for v in tree.values():
-            found = _find(v, name)
-            if found:
-                return found
-    return None
 
 
 if __name__ == "__main__":

@@ -85,3 +85,37 @@ def test_cli_lists_experiments_and_rejects_bad_options(tmp_path):
     bad = run("reproduce", "--out", str(tmp_path), "--set", "fig2_stability.colour=1")
     assert bad.returncode == 2 and "colour" in bad.stderr
     assert run("reproduce", "--scale", "huge").returncode == 2
+
+
+def test_fig10_chains_resume_and_give_the_uninterrupted_result(tmp_path, monkeypatch):
+    # Fig. 10 runs its stages as chains side by side (Context.run_chains): a stage that is
+    # interrupted stops the run, the finished stages stay cached, and the resumed run computes
+    # only the missing ones and ends where an uninterrupted run ends.
+    from fgrasp import synthesis as sy
+
+    tiny = {"fig10_algorithm1": {"runs": 2, "contacts": 6, "N": 6, "M": 2, "plain_steps": 4}}
+    fresh = reproduce(out=tmp_path / "fresh", only=["fig10_algorithm1"], overrides=tiny, progress=False)
+    real, calls = sy.algorithm1, {"n": 0}
+
+    def interrupted(*a, **k):
+        calls["n"] += 1
+        if calls["n"] == 2:
+            raise KeyboardInterrupt
+        return real(*a, **k)
+
+    monkeypatch.setattr(sy, "algorithm1", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        reproduce(out=tmp_path / "run", only=["fig10_algorithm1"], overrides=tiny, progress=False)
+    cached = len(list((tmp_path / "run" / "cache").glob("fig10_algorithm1-*/*-alg1-*.npz")))
+    assert 1 <= cached < 4  # 2 surfaces x 2 stages of Algorithm 1 in all
+    counted = {"n": 0}
+
+    def counting(*a, **k):
+        counted["n"] += 1
+        return real(*a, **k)
+
+    monkeypatch.setattr(sy, "algorithm1", counting)
+    resumed = reproduce(out=tmp_path / "run", only=["fig10_algorithm1"], overrides=tiny, progress=False)
+    assert counted["n"] == 4 - cached
+    numbers = [json.loads((r.parent / "results.json").read_text()) for r in (fresh, resumed)]
+    assert numbers[0]["experiments"]["fig10_algorithm1"] == numbers[1]["experiments"]["fig10_algorithm1"]
