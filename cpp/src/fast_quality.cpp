@@ -5,7 +5,6 @@
 #include <cmath>
 #include <vector>
 
-#include <Eigen/QR>
 
 #include "certificates.hpp"
 #include "fgrasp/tolerance.hpp"
@@ -199,23 +198,61 @@ bool pair_test_rejects(const Wrenches& w, const ContactLayout& layout) {
 
 namespace {
 // Weights alpha (summing to 1) of the point of least norm in the affine hull of the rows s[0..k).
+// Least squares min |base + E beta| over the edges E = w[s[t]] - base by Gram-Schmidt with
+// column pivoting (each step takes the edge furthest from the span so far, orthogonalised twice):
+// false if an edge's residual is within 1e-12 of the first pivot, the rank test of a
+// column-pivoted QR with that threshold. Fixed sizes, no allocation: it runs in every step of
+// Wolfe's algorithm.
 bool affine_minimum(const Wrenches& w, const int* s, int k, double* alpha) {
   if (k == 1) {
     alpha[0] = 1.0;
     return true;
   }
-  using Edges = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, 6>;
-  Edges e(6, k - 1);
+  const int m = k - 1;
   const Vec6 base = w.row(s[0]).transpose();
-  for (int t = 1; t < k; ++t) e.col(t - 1) = w.row(s[t]).transpose() - base;
-  Eigen::ColPivHouseholderQR<Edges> qr(e);
-  qr.setThreshold(1e-12);
-  if (qr.rank() < k - 1) return false;
-  const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> beta = qr.solve(-base);
+  Vec6 e[6], q[6];
+  int order[6];
+  double r[6][6];
+  for (int t = 0; t < m; ++t) {
+    e[t] = w.row(s[t + 1]).transpose() - base;
+    order[t] = t;
+  }
+  double first = 0.0;
+  for (int c = 0; c < m; ++c) {
+    // The remaining edge with the largest residual against q[0..c).
+    int pick = c;
+    double best = -1.0;
+    Vec6 residual = Vec6::Zero();
+    for (int j = c; j < m; ++j) {
+      Vec6 v = e[order[j]];
+      for (int pass = 0; pass < 2; ++pass)
+        for (int i = 0; i < c; ++i) v -= q[i].dot(v) * q[i];
+      const double n2 = v.squaredNorm();
+      if (n2 > best) {
+        best = n2;
+        pick = j;
+        residual = v;
+      }
+    }
+    std::swap(order[c], order[pick]);
+    const double d = std::sqrt(best);
+    if (c == 0) first = d;
+    if (!(d > 1e-12 * first) || !(d > 0.0)) return false;
+    q[c] = residual / d;
+    for (int i = 0; i < c; ++i) r[i][c] = q[i].dot(e[order[c]]);
+    r[c][c] = d;
+  }
+  // beta (in pivot order) = -R^-1 Q^T base.
+  double beta[6];
+  for (int c = m - 1; c >= 0; --c) {
+    double v = -q[c].dot(base);
+    for (int j = c + 1; j < m; ++j) v -= r[c][j] * beta[j];
+    beta[c] = v / r[c][c];
+  }
   double sum = 0.0;
-  for (int t = 1; t < k; ++t) {
-    alpha[t] = beta(t - 1);
-    sum += alpha[t];
+  for (int c = 0; c < m; ++c) {
+    alpha[order[c] + 1] = beta[c];
+    sum += beta[c];
   }
   alpha[0] = 1.0 - sum;
   return true;

@@ -119,7 +119,7 @@ bool Polytope6::pencil_plane(Facet& nf, const Facet& vis, double dv, const Facet
   return true;
 }
 
-int Polytope6::allocate() {
+[[gnu::always_inline]] inline int Polytope6::allocate() {
   if (!free_.empty()) {
     const int id = free_.back();
     free_.pop_back();
@@ -173,7 +173,8 @@ bool Polytope6::reset(const double* points, Index count, const int* simplex, dou
   return true;
 }
 
-bool Polytope6::link(std::uint64_t key, int code) {
+// Inlined into cone(), its only caller: the table and the facets stay in registers there.
+[[gnu::always_inline]] inline bool Polytope6::link(std::uint64_t key, int code) {
   const size_t mask = table_.size() - 1;
   size_t h = static_cast<size_t>((key * 0x9E3779B97F4A7C15ull) >> table_shift_);
   for (;; h = (h + 1) & mask) {
@@ -188,7 +189,7 @@ bool Polytope6::link(std::uint64_t key, int code) {
     if (slot.key != key) continue;
     const int other = slot.code;
     if (other < 0) return false;  // a third facet on one ridge: the horizon is no sphere
-    const int a = code / 8, ja = code % 8, b = other / 8, jb = other % 8;
+    const int a = code >> 3, ja = code & 7, b = other >> 3, jb = other & 7;  // codes are >= 0
     facets_[a].nb[ja] = b;
     facets_[b].nb[jb] = a;
     slot.code = -1;
@@ -250,7 +251,15 @@ Polytope6::Insert Polytope6::cone(int p) {
         }
       if (pointed != 1) return fail();
       std::uint64_t keys[6];
-      ridge_keys(facets_[id].v, keys);
+      if (count_ < 64) {
+        // With fewer than 64 points a ridge is its vertex set as a bit mask (bit 63 marks the
+        // kind of key, so a mask never equals a packed key): no sorting needed.
+        std::uint64_t all = std::uint64_t{1} << 63;
+        for (int v : facets_[id].v) all |= std::uint64_t{1} << v;
+        for (int j = 0; j < 6; ++j) keys[j] = all & ~(std::uint64_t{1} << facets_[id].v[j]);
+      } else {
+        ridge_keys(facets_[id].v, keys);
+      }
       for (int j = 0; j < 6; ++j)
         if (j != k && !link(keys[j], 8 * id + j)) return fail();
     }
