@@ -2,6 +2,8 @@ cmake_minimum_required(VERSION 3.18)
 project(fgrasp VERSION 0.1.0 LANGUAGES CXX)
 if(POLICY CMP0167)
   cmake_policy(SET CMP0167 NEW)  # CGAL finds Boost through its CMake config
+  # CGAL's config resets policies to its own minimum version; this default reaches it there.
+  set(CMAKE_POLICY_DEFAULT_CMP0167 NEW)
 endif()
 
 option(BUILD_PYTHON_BINDINGS "Build the fgrasp._core Python module" ON)
