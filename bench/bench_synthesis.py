@@ -104,9 +104,8 @@ def main() -> None:
               f"({1e6 * wall / evals:.2f} us per evaluation, everything included)")
         for name in SURFACE_NAMES:
             d = r[name]
-            if d:
-                print(f"  {name:7s} % stable at mu = 0.2, mean over runs: random {d['random']['mean']:.1f}  "
-                      f"plain {d['plain']['mean']:.1f}  Alg. 1 {d['alg1']['mean']:.1f}")
+            print(f"  {name:7s} % stable at mu = 0.2, mean over runs: random {d['random']['mean']:.1f}  "
+                  f"plain {d['plain']['mean']:.1f}  Alg. 1 {d['alg1']['mean']:.1f}")
     paper_evals = 2 * 10 * 120 * 7 * (50 * 40 + 200)
     mus = sy.friction_schedule(1.0, 0.2, a.N)
     per = []

@@ -45,9 +45,6 @@ class Polytope6 {
   /// next, its visible facets are found by walking from that facet). Returns false on Broken.
   bool build_hull();
 
-  /// Recomputes facet f's hyperplane from its vertices (elimination, not the pencil update).
-  bool refine(int f) { return make_plane(facets_[f]); }
-
   /// The hyperplane through the 6 given points, oriented and checked exactly as a facet of this
   /// polytope is (after reset): false if the simplex is too thin or the interior point is not
   /// clearly beneath it.

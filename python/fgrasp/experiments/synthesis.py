@@ -346,14 +346,15 @@ def _alg1_run(p: dict, ctx: Context) -> Result:
                 for run in range(p["runs"])]
         start[name] = np.concatenate([uv[fs.all_triples(p["contacts"])] for uv in runs])
     blocks = [range(a, min(a + _FIG10_BLOCK, p["runs"])) for a in range(0, p["runs"], _FIG10_BLOCK)]
-    x: dict = {}
+    # The current iterate of each chain: (surface, method, first run of the block) -> (G, 3, 2).
+    x = {(n, what, blk.start): start[n][blk.start * triples:blk.stop * triples]
+         for n in p["surfaces"] for what in ("plain", "alg1") for blk in blocks}
 
     def stage(name, what, block, key, arg):
         surface = fs.SURFACES[name]
-        rows = slice(block.start * triples, block.stop * triples)
 
         def run(threads):
-            here = x.get((name, what, block.start), start[name][rows])
+            here = x[name, what, block.start]
             if what == "plain":
                 def compute():
                     return {"x": sy.ascend(surface, here, p["mu_end"], steps=arg, threads=threads, **common)}
@@ -374,9 +375,7 @@ def _alg1_run(p: dict, ctx: Context) -> Result:
         surface = fs.SURFACES[name]
         ends = {"random": start[name]}
         for what in ("plain", "alg1"):
-            ends[what] = np.concatenate([x.get((name, what, blk.start), start[name][blk.start * triples:
-                                                                                   blk.stop * triples])
-                                         for blk in blocks])
+            ends[what] = np.concatenate([x[name, what, blk.start] for blk in blocks])
         stable = {k: _stable(surface, end, p["mu_end"], ctx) for k, end in ends.items()}
         for run in range(p["runs"]):
             rows = slice(run * triples, (run + 1) * triples)
