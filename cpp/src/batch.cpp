@@ -11,7 +11,7 @@
 #endif
 
 #include "fgrasp/cone.hpp"
-#include "fgrasp/fast_quality.hpp"
+#include "fast_quality.hpp"
 #include "fgrasp/tolerance.hpp"
 
 namespace fgrasp {

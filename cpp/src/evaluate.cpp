@@ -1,5 +1,5 @@
 // Dispatch between the quality methods.
-#include "fgrasp/fast_quality.hpp"
+#include "fast_quality.hpp"
 #include "fgrasp/quality.hpp"
 
 namespace fgrasp {

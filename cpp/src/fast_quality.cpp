@@ -1,5 +1,5 @@
 // The fast exact quality path: pair test, minimum-norm point, EPA, certified hull.
-#include "fgrasp/fast_quality.hpp"
+#include "fast_quality.hpp"
 
 #include <algorithm>
 #include <cmath>

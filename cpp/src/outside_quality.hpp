@@ -1,7 +1,7 @@
 #pragma once
 // Private to the fast quality path: the signed quality Q^ = min_j lambda_j (paper Sec. III-C)
 // with the origin outside conv W, without building the whole hull.
-#include "fgrasp/fast_quality.hpp"
+#include "fast_quality.hpp"
 #include "polytope6.hpp"
 
 namespace fgrasp::detail {

@@ -17,6 +17,9 @@ add_executable(fgrasp_tests
   test_fast_quality.cpp
 )
 target_link_libraries(fgrasp_tests PRIVATE fgrasp_core Catch2::Catch2 CGAL::CGAL)
+# The fast path's internals (certificates, warm starts, Wolfe's algorithm) are private to the core;
+# only the tests see them.
+target_include_directories(fgrasp_tests PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 # Convex_hull_d is deprecated in favour of Triangulation, but it is the exact d-D hull we need.
 target_compile_definitions(fgrasp_tests PRIVATE CGAL_NO_DEPRECATION_WARNINGS)
 catch_discover_tests(fgrasp_tests)

@@ -11,7 +11,7 @@
 
 #include "exact_hull.hpp"
 #include "fgrasp/batch.hpp"
-#include "fgrasp/fast_quality.hpp"
+#include "fast_quality.hpp"
 #include "fgrasp/tolerance.hpp"
 #include "helpers.hpp"
 

@@ -99,7 +99,7 @@ QualityResult evaluate(const Wrenches& w, Method method, Want want);
 /// count * edges differs from w.rows() is ignored.
 QualityResult evaluate(const Wrenches& w, Method method, Want want, const ContactLayout& layout);
 
-struct WarmStart;  // fast_quality.hpp
+struct WarmStart;  // opaque here: the fast path's certificates, private to the core
 
 /// As above, warm-started from `hint` and recording this call's certificates into `record`
 /// (either may be null; Method::Qhull ignores both). See fast_quality for what they change:

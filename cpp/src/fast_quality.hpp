@@ -1,5 +1,5 @@
 #pragma once
-// The fast exact quality path (issue 3): certified early rejects that prove Q = 0, an
+// Private to the core: the fast exact quality path, certified early rejects that prove Q = 0, an
 // expanding-polytope solver for Q when the origin is inside conv W, and a small certified 6-D
 // hull for the signed Q^ when it is outside. qhull (quality_qhull) stays the reference and the
 // fallback for everything this path cannot certify.
