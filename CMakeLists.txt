@@ -38,6 +38,7 @@ add_library(fgrasp_core STATIC
   cpp/src/evaluate.cpp
   cpp/src/certificates.cpp
   cpp/src/fast_quality.cpp
+  cpp/src/min_norm_point.cpp
   cpp/src/outside_quality.cpp
   cpp/src/polytope6.cpp
   cpp/src/sampling.cpp

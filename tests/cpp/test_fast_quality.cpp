@@ -10,10 +10,11 @@
 #include <vector>
 
 #include "exact_hull.hpp"
-#include "fgrasp/batch.hpp"
 #include "fast_quality.hpp"
+#include "fgrasp/batch.hpp"
 #include "fgrasp/tolerance.hpp"
 #include "helpers.hpp"
+#include "min_norm_point.hpp"
 
 using namespace fgrasp;
 
