@@ -6,19 +6,43 @@ import numpy as np
 import numpy.typing as npt
 
 from fgrasp import _core
-from fgrasp._args import (GraspArgs, edges_value, grasp_args, method_value, mu_values,
-                          positive_float, similar_value, threads_value)
+from fgrasp import _validate as v
+from fgrasp.constants import EDGES, METHOD, TORQUE_SCALE
+from fgrasp.options import QualityOptions
 
 __all__ = ["wrenches", "quality", "force_closure"]
 
+WANTS = ("quality", "signed", "force_closure")
 
-def _batch(g: GraspArgs, mus: np.ndarray, *, want: str, edges, torque_scale, method, threads,
-           mu_per_grasp: bool = False, similar=1) -> np.ndarray:
-    """One call into the core for a canonical batch: (N, K), or (N, 1) with mu_per_grasp."""
-    return _core.quality_batch(g.contacts, g.normals, mus.tolist(), g.center, g.tangents,
-                               edges_value(edges), positive_float(torque_scale, "torque_scale"),
-                               want, method_value(method), mu_per_grasp, threads_value(threads),
-                               similar_value(similar))
+
+def evaluate(
+    grasps: v.GraspBatch,
+    mus: np.ndarray,
+    want: str,
+    options: QualityOptions,
+    threads: int | None = None,
+    *,
+    mu_per_grasp: bool = False,
+    similar: int = 1,
+) -> np.ndarray:
+    """One core call for a canonical batch: ``(N, K)``, or ``(N, 1)`` with ``mu_per_grasp``.
+
+    ``want`` is one of ``WANTS``; force closure comes back as 1.0 / 0.0.
+    """
+    return _core.quality_batch(
+        grasps.contacts,
+        grasps.normals,
+        np.asarray(mus, dtype=float).tolist(),
+        grasps.center,
+        grasps.tangents,
+        options.edges,
+        options.torque_scale,
+        want,
+        options.method,
+        mu_per_grasp,
+        v.threads(threads),
+        v.integer(similar, "similar", 1),
+    )
 
 
 def _shape_result(q: np.ndarray, single: bool, scalar_mu: bool):
@@ -33,12 +57,12 @@ def wrenches(
     normals: npt.ArrayLike,
     mu: float,
     *,
-    edges: int = 8,
+    edges: int = EDGES,
     center: npt.ArrayLike | None = None,
-    torque_scale: float = 1.0,
+    torque_scale: float = TORQUE_SCALE,
     tangents: npt.ArrayLike | None = None,
 ) -> np.ndarray:
-    """Wrench points ``w_ij = (f_ij, torque_scale * (c_i - z) x f_ij)`` of one grasp.
+    """Wrench points ``w_ij = (f_ij, torque_scale * (c_i - z) x f_ij)`` of one grasp (Sec. II-A).
 
     Parameters
     ----------
@@ -54,7 +78,7 @@ def wrenches(
     center : (3,) float, optional
         Centre of mass ``z``; default the origin.
     torque_scale : float
-        Multiplies the torques (GraspIt divides them by the object's radius); default 1.
+        Multiplies the torques (GraspIt! divides them by the object's radius); default 1.
     tangents : (m, 3) float, optional
         First edge direction per contact, projected onto the tangent plane. Default: the
         coordinate axis with the smallest ``|n_k|`` projected onto the tangent plane.
@@ -64,14 +88,22 @@ def wrenches(
     (m * edges, 6) float
         Contact-major: rows ``i*l .. i*l+l-1`` belong to contact ``i``.
     """
-    g = grasp_args(contacts, normals, center, tangents)
+    g = v.grasp_batch(contacts, normals, center, tangents)
     if not g.single:
-        raise ValueError(f"contacts: wrenches() takes one grasp (m, 3), got {g.contacts.shape}")
-    mus, scalar = mu_values(mu)
+        raise v.fail("contacts", "one grasp of shape (m, 3)", g.contacts)
+    mus, scalar = v.friction_values(mu)
     if not scalar:
-        raise ValueError("mu: wrenches() takes one friction value")
-    return _core.wrenches(g.contacts, g.normals, float(mus[0]), g.center, g.tangents,
-                          edges_value(edges), positive_float(torque_scale, "torque_scale"))
+        raise v.fail("mu", "one friction value", mus)
+    options = QualityOptions(edges=edges, torque_scale=torque_scale)
+    return _core.wrenches(
+        g.contacts,
+        g.normals,
+        float(mus[0]),
+        g.center,
+        g.tangents,
+        options.edges,
+        options.torque_scale,
+    )
 
 
 def quality(
@@ -79,12 +111,12 @@ def quality(
     normals: npt.ArrayLike,
     mu: float | npt.ArrayLike,
     *,
-    edges: int = 8,
+    edges: int = EDGES,
     center: npt.ArrayLike | None = None,
-    torque_scale: float = 1.0,
+    torque_scale: float = TORQUE_SCALE,
     tangents: npt.ArrayLike | None = None,
     signed: bool = False,
-    method: str = "auto",
+    method: str = METHOD,
     threads: int | None = None,
     similar: int = 1,
 ) -> float | np.ndarray:
@@ -110,24 +142,18 @@ def quality(
     signed : bool
         Return ``Q^`` instead of ``Q``.
     method : {"auto", "qhull", "fast"}
-        ``"qhull"`` always hulls the wrenches with qhull (the reference). ``"auto"`` (default)
-        and ``"fast"`` answer from the first certificate that settles the case: the
-        contact-pair hyperplane or the minimum-norm point of ``conv W`` prove ``Q = 0``; an
-        expanding polytope proves ``Q`` of a force-closed grasp; with the origin outside, a
-        facet found by gift wrapping and the certified hull of the few points that could lie on
-        a lower facet give ``Q^`` (the full 6-D hull where that cannot certify). What none
-        certifies goes to qhull, so all three
-        agree to 1e-9 and share the tolerance policy. ``"auto"`` hands signed qualities of large
-        wrench sets (over 128 points, origin outside) to qhull, which scales better there.
+        ``"qhull"`` hulls the wrenches with qhull: the reference. ``"auto"`` (default) and
+        ``"fast"`` answer from the first certificate that settles the case (contact-pair test,
+        minimum-norm point, expanding polytope, local or full certified hull) and fall back to
+        qhull where none does, so all three agree to 1e-9 and share the tolerance policy;
+        ``"auto"`` hands signed qualities of large wrench sets (over 128 points, origin outside)
+        to qhull. ``docs/algorithms/fast-quality.md`` describes the certificates.
     threads : int, optional
         OpenMP threads for a batch (default: all cores). Results do not depend on it.
     similar : int
-        The batch comes in runs of this many near-identical grasps, e.g. finite-difference
-        stencils (a grasp, then its neighbours a step ``h`` away): the fast path then solves
-        each grasp of a run starting from the certificates of the run's first. Every answer is
-        still certified on its own, so results are the same (to the bit, unless two facets tie
-        within ~1e-11); only the time changes, for the better when the runs really are close
-        and for the worse when they are not. Default 1: every grasp on its own.
+        The batch comes in runs of this many near-identical grasps (e.g. finite-difference
+        stencils): each grasp of a run starts from the certificates of the run's first. Every
+        answer is still certified on its own, so only the time changes. Default 1.
 
     Returns
     -------
@@ -138,14 +164,15 @@ def quality(
     ------
     ValueError
         On wrong shapes, NaN or inf, ``mu < 0``, ``edges < 3``, a zero normal or a tangent
-        parallel to its normal; the message names the argument.
+        parallel to its normal; the message names the argument (and the grasp and contact).
     KeyboardInterrupt
         Long batches run without the GIL and stop on Ctrl-C.
     """
-    g = grasp_args(contacts, normals, center, tangents)
-    mus, scalar_mu = mu_values(mu)
-    q = _batch(g, mus, want="signed" if signed else "quality", edges=edges,
-               torque_scale=torque_scale, method=method, threads=threads, similar=similar)
+    g = v.grasp_batch(contacts, normals, center, tangents)
+    mus, scalar_mu = v.friction_values(mu)
+    want = "signed" if v.flag(signed, "signed") else "quality"
+    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
+    q = evaluate(g, mus, want, options, threads, similar=similar)
     return _shape_result(q, g.single, scalar_mu)
 
 
@@ -154,11 +181,11 @@ def force_closure(
     normals: npt.ArrayLike,
     mu: float | npt.ArrayLike,
     *,
-    edges: int = 8,
+    edges: int = EDGES,
     center: npt.ArrayLike | None = None,
-    torque_scale: float = 1.0,
+    torque_scale: float = TORQUE_SCALE,
     tangents: npt.ArrayLike | None = None,
-    method: str = "auto",
+    method: str = METHOD,
     threads: int | None = None,
     similar: int = 1,
 ) -> bool | np.ndarray:
@@ -167,9 +194,9 @@ def force_closure(
     Takes the arguments of `quality` (without ``signed``) and returns booleans of the same shape.
     The fast path answers this without computing ``Q`` exactly, so it is cheaper than `quality`.
     """
-    g = grasp_args(contacts, normals, center, tangents)
-    mus, scalar_mu = mu_values(mu)
-    fc = _batch(g, mus, want="force_closure", edges=edges, torque_scale=torque_scale,
-                method=method, threads=threads, similar=similar) > 0
+    g = v.grasp_batch(contacts, normals, center, tangents)
+    mus, scalar_mu = v.friction_values(mu)
+    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
+    fc = evaluate(g, mus, "force_closure", options, threads, similar=similar) > 0
     out = _shape_result(fc, g.single, scalar_mu)
     return bool(out) if isinstance(out, bool) else out

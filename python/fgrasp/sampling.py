@@ -2,18 +2,12 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from fgrasp import _core
-from fgrasp._args import positive_float, threads_value
+from fgrasp import _validate as v
 
-__all__ = ["sample_generic"]
+__all__ = ["sample_generic", "NORMAL_LAWS"]
 
-
-def _int_at_least(x, name: str, low: int) -> int:
-    if isinstance(x, bool) or not isinstance(x, (int, np.integer)) or x < low:
-        raise ValueError(f"{name}: expected an integer >= {low}, got {x!r}")
-    return int(x)
+NORMAL_LAWS = ("uniform", "angles")
 
 
 def sample_generic(
@@ -51,12 +45,11 @@ def sample_generic(
     contacts, normals : (count, contacts, 3) float
         Contact points and unit inward normals; the centre of mass is the origin.
     """
-    count = _int_at_least(count, "count", 0)
-    contacts = _int_at_least(contacts, "contacts", 1)
-    seed = _int_at_least(seed, "seed", 0)
-    if seed >= 2**64:
-        raise ValueError(f"seed: must be < 2**64, got {seed}")
-    if normals not in ("uniform", "angles"):
-        raise ValueError(f"normals: expected 'uniform' or 'angles', got {normals!r}")
-    return _core.sample_generic(count, contacts, positive_float(radius, "radius"), normals, seed,
-                                threads_value(threads))
+    return _core.sample_generic(
+        v.integer(count, "count", 0),
+        v.integer(contacts, "contacts", 1),
+        v.positive(radius, "radius"),
+        v.choice(normals, "normals", NORMAL_LAWS),
+        v.seed(seed),
+        v.threads(threads),
+    )

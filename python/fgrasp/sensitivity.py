@@ -1,100 +1,101 @@
 """Friction sensitivity S, the score Phi and the minimum friction (paper Sec. III-A).
 
-Why bisection is exact here (nested cones). With ``<f, n> = 1`` the edges at ``mu`` are
-``f_j(mu) = n + mu d_j`` with ``d_j`` the unit polygon directions. For ``mu < mu'``,
-``f_j(mu) = (1 - mu/mu') n + (mu/mu') f_j(mu')``, and ``n`` is the mean of the ``l`` edges
-``f_j(mu')`` (the ``d_j`` of a regular polygon sum to zero). So every wrench at ``mu`` is a convex
-combination of wrenches at ``mu'`` (the torque map ``f -> (c - z) x f`` is linear), hence
-``conv W(mu) ⊆ conv W(mu')``, the largest ball about the origin can only grow, and
-``mu -> Q_mu`` is non-decreasing. Force closure is therefore monotone along the grid
-``x_0 < ... < x_n`` of Definition 3.1: the first index ``m`` with ``Q(x_m) != 0`` is found by
-bisection with cheap force-closure tests, and the mean of the slopes telescopes,
-``S = (1/(n-m)) sum_{i=m}^{n-1} (Q(x_{i+1}) - Q(x_i)) / delta = (Q(x_n) - Q(x_m)) / ((n-m) delta)``.
+All of them rest on one fact: ``Q_mu`` is non-decreasing in ``mu`` (the cones are nested; the
+proof is in ``docs/algorithms/sensitivity.md``). So force closure is monotone along any friction
+grid, its first stable index is found by bisection with cheap force-closure tests, and the mean
+of slopes of Definition 3.1 telescopes to two quality values.
 """
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 import numpy.typing as npt
 
-from fgrasp._args import GraspArgs, grasp_args, mu_values
-from fgrasp.quality import _batch
-from fgrasp.tolerances import MAX_MAGNITUDE
+from fgrasp import _validate as v
+from fgrasp.constants import (
+    EDGES,
+    MAX_MAGNITUDE,
+    METHOD,
+    MIN_FRICTION_TOL,
+    MU,
+    MU_MAX,
+    SENSITIVITY_A,
+    SENSITIVITY_B,
+    SENSITIVITY_N,
+    TORQUE_SCALE,
+)
+from fgrasp.options import QualityOptions
+from fgrasp.quality import evaluate
 
-__all__ = ["sensitivity", "phi", "min_friction", "friction_grid", "first_stable_index"]
+__all__ = [
+    "sensitivity",
+    "phi",
+    "phi_from",
+    "min_friction",
+    "friction_grid",
+    "first_stable_index",
+]
 
-_QUALITY_KW = ("edges", "center", "torque_scale", "tangents", "method", "threads")
+ALGORITHMS = ("bisection", "literal")
+_MAX_BISECTIONS = 200  # halvings of [0, mu_max]: far below one ulp of any double
 
 
-def friction_grid(a: float = 0.2, b: float = 1.0, n: int = 20) -> np.ndarray:
+def friction_grid(
+    a: float = SENSITIVITY_A, b: float = SENSITIVITY_B, n: int = SENSITIVITY_N
+) -> np.ndarray:
     """The grid ``x_i = a + i (b - a) / n``, ``i = 0..n``, of Definition 3.1 (``n + 1`` values)."""
-    a, b, n = _grid_args(a, b, n)
+    a, b, n = v.friction_interval(a, b, n)
     return a + np.arange(n + 1) * ((b - a) / n)
 
 
-def _grid_args(a, b, n) -> tuple[float, float, int]:
-    for name, v in (("a", a), ("b", b)):
-        if (not isinstance(v, (int, float, np.integer, np.floating)) or not np.isfinite(v) or v < 0
-                or v > MAX_MAGNITUDE):
-            raise ValueError(f"{name}: expected a friction value in [0, {MAX_MAGNITUDE:g}], got {v!r}")
-    if not b > a:
-        raise ValueError(f"b: the interval [a, b] needs b > a, got a = {a}, b = {b}")
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"n: expected an integer >= 1, got {n!r}")
-    return float(a), float(b), int(n)
+def phi_from(q: npt.ArrayLike, s: npt.ArrayLike) -> np.ndarray:
+    """``Phi = Q / S`` elementwise, with the conventions of `phi` where ``S = 0``.
+
+    ``Phi = 0`` where ``Q = S = 0`` (never force-closed on the grid) and ``inf`` where
+    ``S = 0 < Q`` (stable with a quality that does not change with friction). Never NaN.
+    """
+    q, s = np.asarray(q, dtype=float), np.asarray(s, dtype=float)
+    positive = s > 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = q / np.where(positive, s, 1.0)
+    return np.where(positive, ratio, np.where(q > 0, np.inf, 0.0))
 
 
-def _split_kw(kw: dict) -> tuple[dict, dict]:
-    unknown = set(kw) - set(_QUALITY_KW)
-    if unknown:
-        raise ValueError(f"{sorted(unknown)[0]}: not an argument of fgrasp.quality "
-                         f"(expected some of {', '.join(_QUALITY_KW)})")
-    geometry = {k: kw[k] for k in ("center", "tangents") if k in kw}
-    options = {"edges": kw.get("edges", 8), "torque_scale": kw.get("torque_scale", 1.0),
-               "method": kw.get("method", "auto"), "threads": kw.get("threads")}
-    return geometry, options
-
-
-def _subset(g: GraspArgs, idx: np.ndarray) -> GraspArgs:
-    return replace(
-        g,
-        contacts=g.contacts[idx],
-        normals=g.normals[idx],
-        center=None if g.center is None else (g.center if len(g.center) == 1 else g.center[idx]),
-        tangents=None if g.tangents is None else g.tangents[idx],
-    )
-
-
-def _per_grasp(g: GraspArgs, mus: np.ndarray, want: str, options: dict) -> np.ndarray:
+def _per_grasp(g: v.GraspBatch, mus, want: str, options: QualityOptions, threads) -> np.ndarray:
     """Q, Q^ or force closure of grasp i at mus[i], one core call."""
     if len(mus) == 0:
         return np.zeros(0)
-    return _batch(g, np.asarray(mus, dtype=float), want=want, mu_per_grasp=True, **options)[:, 0]
+    return evaluate(g, np.asarray(mus, dtype=float), want, options, threads, mu_per_grasp=True)[:, 0]
 
 
-def _first_index(g: GraspArgs, grid: np.ndarray, last: int, options: dict,
-                 q_min: float | None = None) -> np.ndarray:
+def _first_index(
+    g: v.GraspBatch,
+    grid: np.ndarray,
+    last: int,
+    options: QualityOptions,
+    threads,
+    q_min: float | None = None,
+) -> np.ndarray:
     """Per grasp, the first grid index i <= last that is stable, or -1 (bisection, monotone).
 
     Stable means force-closed, or ``Q > q_min`` when ``q_min`` is given; both are monotone in
     ``mu`` because ``Q`` is.
     """
-    def stable(sub: GraspArgs, mus: np.ndarray) -> np.ndarray:
-        if q_min is None:
-            return _per_grasp(sub, mus, "force_closure", options) > 0
-        return _per_grasp(sub, mus, "quality", options) > q_min
 
-    count = len(g.contacts)
+    def stable(sub: v.GraspBatch, mus: np.ndarray) -> np.ndarray:
+        if q_min is None:
+            return _per_grasp(sub, mus, "force_closure", options, threads) > 0
+        return _per_grasp(sub, mus, "quality", options, threads) > q_min
+
+    count = len(g)
     first = np.full(count, -1)
     idx = np.flatnonzero(stable(g, np.full(count, grid[last])))
     lo = np.zeros(len(idx), dtype=int)  # invariant: not stable below lo ...
     hi = np.full(len(idx), last)  # ... and stable at hi
-    while np.any(lo < hi):
+    while np.any(lo < hi):  # halves every bracket: at most log2(last) + 1 rounds
         active = np.flatnonzero(lo < hi)
         mid = (lo[active] + hi[active]) // 2
-        ok = stable(_subset(g, idx[active]), grid[mid])
+        ok = stable(g.subset(idx[active]), grid[mid])
         hi[active] = np.where(ok, mid, hi[active])
         lo[active] = np.where(ok, lo[active], mid + 1)
     first[idx] = hi
@@ -107,14 +108,19 @@ def first_stable_index(
     mus: npt.ArrayLike,
     *,
     q_min: float | None = None,
-    **kw,
+    edges: int = EDGES,
+    center: npt.ArrayLike | None = None,
+    torque_scale: float = TORQUE_SCALE,
+    tangents: npt.ArrayLike | None = None,
+    method: str = METHOD,
+    threads: int | None = None,
 ) -> int | np.ndarray:
     """Index of the first friction value in the increasing ``mus`` at which a grasp is stable.
 
     Stable: force-closed (``Q > 0`` under the tolerance of `fgrasp.quality`), or ``Q > q_min``.
-    Found by bisection, valid because ``Q`` is non-decreasing in ``mu`` (module docstring):
-    about ``log2(K) + 1`` evaluations per grasp instead of ``K``. ``len(mus)`` means "never";
-    the grasp is stable at ``mus[j]`` exactly for ``j >= index``.
+    Found by bisection (``Q`` is non-decreasing in ``mu``): about ``log2(K) + 1`` evaluations per
+    grasp instead of ``K``. ``len(mus)`` means "never"; the grasp is stable at ``mus[j]``
+    exactly for ``j >= index``.
 
     Parameters
     ----------
@@ -122,21 +128,21 @@ def first_stable_index(
     mus : (K,) float, strictly increasing
     q_min : float, optional
         A quality threshold (e.g. 0.001 for the paper's W'); default: force closure.
-    **kw
-        The keyword arguments of `fgrasp.quality` (not ``signed``).
+    edges, center, torque_scale, tangents, method, threads
+        As in `fgrasp.quality`.
 
     Returns
     -------
     int or (N,) int
     """
-    grid, _ = mu_values(mus)
+    grid, _ = v.friction_values(mus, "mus")
     if len(grid) == 0 or np.any(np.diff(grid) <= 0):
-        raise ValueError("mus: expected a non-empty, strictly increasing array")
-    if q_min is not None and (not np.isfinite(q_min) or q_min < 0):
-        raise ValueError(f"q_min: expected a finite value >= 0, got {q_min!r}")
-    geometry, options = _split_kw(kw)
-    g = grasp_args(contacts, normals, **geometry)
-    first = _first_index(g, grid, len(grid) - 1, options, q_min)
+        raise v.fail("mus", "a non-empty, strictly increasing array", grid)
+    if q_min is not None:
+        q_min = v.real(q_min, "q_min", minimum=0.0)
+    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
+    g = v.grasp_batch(contacts, normals, center, tangents)
+    first = _first_index(g, grid, len(grid) - 1, options, threads, q_min)
     first = np.where(first < 0, len(grid), first)
     return int(first[0]) if g.single else first
 
@@ -144,19 +150,24 @@ def first_stable_index(
 def sensitivity(
     contacts: npt.ArrayLike,
     normals: npt.ArrayLike,
-    a: float = 0.2,
-    b: float = 1.0,
-    n: int = 20,
+    a: float = SENSITIVITY_A,
+    b: float = SENSITIVITY_B,
+    n: int = SENSITIVITY_N,
     *,
     algorithm: str = "bisection",
-    **kw,
+    edges: int = EDGES,
+    center: npt.ArrayLike | None = None,
+    torque_scale: float = TORQUE_SCALE,
+    tangents: npt.ArrayLike | None = None,
+    method: str = METHOD,
+    threads: int | None = None,
 ) -> float | np.ndarray:
     """Friction sensitivity ``S^n_{a,b}(g)`` of Definition 3.1 (paper Sec. III-A).
 
     On the grid ``x_i = a + i delta``, ``delta = (b - a)/n``, with slopes
     ``k_i = (Q(x_{i+1}) - Q(x_i)) / delta``: ``S = mean(k_m, ..., k_{n-1})`` where ``m`` is the
-    first index in ``0..n-1`` with ``Q(x_m) != 0`` (``Q > 0``: force-closed under the tolerance
-    of `fgrasp.quality`), and ``S = 0`` when there is none.
+    first index in ``0..n-1`` with ``Q(x_m) != 0`` (force-closed under the tolerance of
+    `fgrasp.quality`), and ``S = 0`` when there is none.
 
     Parameters
     ----------
@@ -169,46 +180,52 @@ def sensitivity(
     algorithm : {"bisection", "literal"}
         ``"literal"`` evaluates ``Q`` at all ``n + 1`` values and averages the slopes: the
         reference. ``"bisection"`` (default) finds ``m`` by bisection with force-closure tests
-        and uses the telescoped mean ``(Q(x_n) - Q(x_m)) / ((n - m) delta)``, valid because
-        ``Q`` is non-decreasing in ``mu`` (see the module docstring); about ``log2(n) + 3``
-        cheap evaluations instead of ``n + 1``.
-    **kw
-        ``edges``, ``center``, ``torque_scale``, ``tangents``, ``method``, ``threads`` of
-        `fgrasp.quality`.
+        and uses the telescoped mean ``(Q(x_n) - Q(x_m)) / ((n - m) delta)``: about
+        ``log2(n) + 3`` cheap evaluations instead of ``n + 1``, the same value.
+    edges, center, torque_scale, tangents, method, threads
+        As in `fgrasp.quality`.
 
     Returns
     -------
     float or (N,) float
         ``S >= 0``.
     """
-    a, b, n = _grid_args(a, b, n)
-    geometry, options = _split_kw(kw)
-    g = grasp_args(contacts, normals, **geometry)
-    s = _sensitivity(g, a, b, n, algorithm, options)
+    a, b, n = v.friction_interval(a, b, n)
+    algorithm = v.choice(algorithm, "algorithm", ALGORITHMS)
+    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
+    g = v.grasp_batch(contacts, normals, center, tangents)
+    s = sensitivity_of(g, a, b, n, algorithm, options, threads)
     return float(s[0]) if g.single else s
 
 
-def _sensitivity(g: GraspArgs, a: float, b: float, n: int, algorithm: str, options: dict) -> np.ndarray:
+def sensitivity_of(
+    g: v.GraspBatch,
+    a: float,
+    b: float,
+    n: int,
+    algorithm: str,
+    options: QualityOptions,
+    threads: int | None,
+) -> np.ndarray:
+    """`sensitivity` of a canonical batch with checked arguments, ``(N,)``."""
     grid = friction_grid(a, b, n)
     delta = (b - a) / n
     if algorithm == "literal":
-        q = _batch(g, grid, want="quality", **options)  # (N, n + 1)
+        q = evaluate(g, grid, "quality", options, threads)  # (N, n + 1)
         nonzero = q[:, :n] != 0
         found = nonzero.any(axis=1)
         m = np.where(found, nonzero.argmax(axis=1), 0)
         slopes = np.diff(q, axis=1) / delta  # k_0 .. k_{n-1}
         from_m = np.arange(n)[None, :] >= m[:, None]
         return np.where(found, (slopes * from_m).sum(axis=1) / (n - m), 0.0)
-    if algorithm != "bisection":
-        raise ValueError(f"algorithm: expected 'bisection' or 'literal', got {algorithm!r}")
-    first = _first_index(g, grid, n - 1, options)
+    first = _first_index(g, grid, n - 1, options, threads)
     s = np.zeros(len(first))
     idx = np.flatnonzero(first >= 0)
     if len(idx):
-        sub = _subset(g, idx)
+        sub = g.subset(idx)
         m = first[idx]
-        q_end = _per_grasp(sub, np.full(len(idx), grid[n]), "quality", options)
-        q_first = _per_grasp(sub, grid[m], "quality", options)
+        q_end = _per_grasp(sub, np.full(len(idx), grid[n]), "quality", options, threads)
+        q_first = _per_grasp(sub, grid[m], "quality", options, threads)
         s[idx] = (q_end - q_first) / ((n - m) * delta)
     return s
 
@@ -216,78 +233,112 @@ def _sensitivity(g: GraspArgs, a: float, b: float, n: int, algorithm: str, optio
 def phi(
     contacts: npt.ArrayLike,
     normals: npt.ArrayLike,
-    mu: float = 0.6,
-    a: float = 0.2,
-    b: float = 1.0,
-    n: int = 20,
-    **kw,
+    mu: float = MU,
+    a: float = SENSITIVITY_A,
+    b: float = SENSITIVITY_B,
+    n: int = SENSITIVITY_N,
+    *,
+    algorithm: str = "bisection",
+    edges: int = EDGES,
+    center: npt.ArrayLike | None = None,
+    torque_scale: float = TORQUE_SCALE,
+    tangents: npt.ArrayLike | None = None,
+    method: str = METHOD,
+    threads: int | None = None,
 ) -> float | np.ndarray:
     """The score ``Phi^n_{a,b,mu}(g) = Q_mu(g) / S^n_{a,b}(g)`` (paper Sec. III-A).
 
     Where ``S = 0``: ``Phi = 0`` if ``Q_mu = 0`` (never force-closed on the grid: a useless
     grasp), and ``Phi = inf`` if ``Q_mu > 0`` (stable, with a quality that does not change with
-    friction on ``[a, b]``: the best possible score). Never NaN.
+    friction on ``[a, b]``: the best possible score). Never NaN (see `phi_from`).
 
-    Takes the arguments of `sensitivity` (``algorithm`` included) and of `fgrasp.quality`.
+    Takes the arguments of `sensitivity` and one friction value ``mu``.
 
     Returns
     -------
     float or (N,) float
     """
-    mus, scalar = mu_values(mu)
+    mus, scalar = v.friction_values(mu)
     if not scalar:
-        raise ValueError("mu: phi() takes one friction value")
-    algorithm = kw.pop("algorithm", "bisection")
-    a, b, n = _grid_args(a, b, n)
-    geometry, options = _split_kw(kw)
-    g = grasp_args(contacts, normals, **geometry)
-    q = _batch(g, mus, want="quality", **options)[:, 0]
-    s = _sensitivity(g, a, b, n, algorithm, options)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        out = np.where(s > 0, q / np.where(s > 0, s, 1.0), np.where(q > 0, np.inf, 0.0))
+        raise v.fail("mu", "one friction value", mus)
+    a, b, n = v.friction_interval(a, b, n)
+    algorithm = v.choice(algorithm, "algorithm", ALGORITHMS)
+    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
+    g = v.grasp_batch(contacts, normals, center, tangents)
+    out = phi_of(g, float(mus[0]), a, b, n, algorithm, options, threads)
     return float(out[0]) if g.single else out
+
+
+def phi_of(
+    g: v.GraspBatch,
+    mu: float,
+    a: float,
+    b: float,
+    n: int,
+    algorithm: str,
+    options: QualityOptions,
+    threads: int | None,
+) -> np.ndarray:
+    """`phi` of a canonical batch with checked arguments, ``(N,)``."""
+    q = evaluate(g, np.array([mu]), "quality", options, threads)[:, 0]
+    return phi_from(q, sensitivity_of(g, a, b, n, algorithm, options, threads))
 
 
 def min_friction(
     contacts: npt.ArrayLike,
     normals: npt.ArrayLike,
     *,
-    mu_max: float = 5.0,
-    tol: float = 1e-6,
-    **kw,
+    mu_max: float = MU_MAX,
+    tol: float = MIN_FRICTION_TOL,
+    edges: int = EDGES,
+    center: npt.ArrayLike | None = None,
+    torque_scale: float = TORQUE_SCALE,
+    tangents: npt.ArrayLike | None = None,
+    method: str = METHOD,
+    threads: int | None = None,
 ) -> float | np.ndarray:
     """The smallest friction coefficient at which a grasp is force-closed.
 
-    By bisection on the non-decreasing ``mu -> Q_mu`` (nested cones, see the module docstring)
-    over ``[0, mu_max]`` with force-closure tests, to an absolute tolerance ``tol``. The value
-    returned is the upper end of the final bracket, so the grasp is force-closed there; the
-    true threshold lies within ``tol`` below it. The cone is the linearised one with ``edges``
-    edges, as everywhere in fgrasp.
+    By bisection on the non-decreasing ``mu -> Q_mu`` over ``[0, mu_max]`` with force-closure
+    tests, to an absolute tolerance ``tol`` (or until the bracket is one ulp wide, whichever
+    comes first). The value returned is the upper end of the final bracket, so the grasp is
+    force-closed there; the true threshold lies within ``tol`` below it. The cone is the
+    linearised one with ``edges`` edges, as everywhere in fgrasp.
+
+    Parameters
+    ----------
+    contacts, normals : (m, 3) or (N, m, 3) float
+    mu_max : float
+        Upper end of the search, in ``(0, MAX_MAGNITUDE]``.
+    tol : float
+        Absolute tolerance, > 0.
+    edges, center, torque_scale, tangents, method, threads
+        As in `fgrasp.quality`.
 
     Returns
     -------
     float or (N,) float
         ``0.0`` if force-closed without friction, ``inf`` if not force-closed at ``mu_max``.
     """
-    mu_max = float(mu_max) if isinstance(mu_max, (int, float, np.integer, np.floating)) else np.nan
-    if not np.isfinite(mu_max) or mu_max <= 0 or mu_max > MAX_MAGNITUDE:
-        raise ValueError(f"mu_max: expected a value in (0, {MAX_MAGNITUDE:g}], got {mu_max!r}")
-    if not isinstance(tol, (int, float, np.floating)) or not np.isfinite(tol) or tol <= 0:
-        raise ValueError(f"tol: expected a finite value > 0, got {tol!r}")
-    geometry, options = _split_kw(kw)
-    g = grasp_args(contacts, normals, **geometry)
-    count = len(g.contacts)
+    mu_max = v.positive(mu_max, "mu_max", MAX_MAGNITUDE)
+    tol = v.positive(tol, "tol", None)
+    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
+    g = v.grasp_batch(contacts, normals, center, tangents)
+    count = len(g)
     out = np.full(count, np.inf)
-    closed_max = _per_grasp(g, np.full(count, mu_max), "force_closure", options) > 0
-    closed_zero = _per_grasp(g, np.zeros(count), "force_closure", options) > 0
+    closed_max = _per_grasp(g, np.full(count, mu_max), "force_closure", options, threads) > 0
+    closed_zero = _per_grasp(g, np.zeros(count), "force_closure", options, threads) > 0
     out[closed_zero] = 0.0
     idx = np.flatnonzero(closed_max & ~closed_zero)
     lo, hi = np.zeros(len(idx)), np.full(len(idx), mu_max)
-    while len(idx) and np.max(hi - lo) > tol:
-        active = np.flatnonzero(hi - lo > tol)
-        mid = 0.5 * (lo[active] + hi[active])
-        closed = _per_grasp(_subset(g, idx[active]), mid, "force_closure", options) > 0
-        hi[active] = np.where(closed, mid, hi[active])
-        lo[active] = np.where(closed, lo[active], mid)
+    for _ in range(_MAX_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        # A bracket stops when it meets the tolerance or can no longer be halved in doubles.
+        active = np.flatnonzero((hi - lo > tol) & (mid > lo) & (mid < hi))
+        if len(active) == 0:
+            break
+        closed = _per_grasp(g.subset(idx[active]), mid[active], "force_closure", options, threads) > 0
+        hi[active] = np.where(closed, mid[active], hi[active])
+        lo[active] = np.where(closed, lo[active], mid[active])
     out[idx] = hi
     return float(out[0]) if g.single else out

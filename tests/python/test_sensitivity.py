@@ -92,7 +92,7 @@ def test_bad_arguments_raise_value_error_naming_them(grasps):
         fgrasp.sensitivity(c[0], n[0], a=-1)
     with pytest.raises(ValueError, match="^algorithm"):
         fgrasp.sensitivity(c[0], n[0], algorithm="magic")
-    with pytest.raises(ValueError, match="^signed"):
+    with pytest.raises(TypeError, match="signed"):  # explicit keywords: Python's own error
         fgrasp.sensitivity(c[0], n[0], signed=True)
     with pytest.raises(ValueError, match="^mu_max"):
         fgrasp.min_friction(c[0], n[0], mu_max=-1)

@@ -10,6 +10,8 @@ from scipy import integrate, optimize, special
 from scipy import stats as sps
 
 from fgrasp import stats
+from fgrasp.constants import TABLE_I_Q_MINS, TABLE_I_S_MAXS
+from fgrasp.experiments import dirichlet as paper
 
 ALPHA = np.array([1.0, 2.2, 9.9])
 
@@ -21,7 +23,7 @@ def _rng(seed: int) -> np.random.Generator:
 def _cone_points(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     # (Q, S) points like Sec. IV-B's: Dirichlet on the paper's triangle.
     x = _rng(seed).dirichlet(ALPHA, n)
-    return stats.from_simplex(x, stats.PAPER_E1, stats.PAPER_E2)
+    return stats.from_simplex(x, paper.PAPER_E1, paper.PAPER_E2)
 
 
 def _angle(p: np.ndarray) -> np.ndarray:
@@ -78,14 +80,14 @@ def test_envelope_triangle_permutation_and_scale():
 
 # ----------------------------------------------------------------------------- simplex map
 def test_simplex_map_vertices():
-    e1, e2 = stats.PAPER_E1, stats.PAPER_E2
+    e1, e2 = paper.PAPER_E1, paper.PAPER_E2
     x = stats.to_simplex([0.0, e1[0], e2[0]], [0.0, e1[1], e2[1]], e1, e2)
     np.testing.assert_allclose(x, [[0, 0, 1], [1, 0, 0], [0, 1, 0]], atol=1e-15)
 
 
 def test_simplex_map_round_trip():
     rng = _rng(4)
-    e1, e2 = stats.PAPER_E1, stats.PAPER_E2
+    e1, e2 = paper.PAPER_E1, paper.PAPER_E2
     q, s = rng.uniform(-1, 1, 100), rng.uniform(-1, 1, 100)
     x = stats.to_simplex(q, s, e1, e2)
     assert x.shape == (100, 3)
@@ -244,11 +246,11 @@ def test_chi2_seeded_reproducible():
 @pytest.mark.parametrize("alpha", [(1.0001, 2.2273, 9.8739), (0.5, 0.7, 3.0)])
 def test_region_probability_matches_monte_carlo(alpha):
     n = 400_000
-    e1, e2 = stats.PAPER_E1, stats.PAPER_E2
+    e1, e2 = paper.PAPER_E1, paper.PAPER_E2
     x = _rng(16).dirichlet(alpha, n)
     q, s = stats.from_simplex(x, e1, e2)
-    qm = np.array(stats.PAPER_Q_MINS)[:, None]
-    sm = np.array(stats.PAPER_S_MAXS)[None, :]
+    qm = np.array(TABLE_I_Q_MINS)[:, None]
+    sm = np.array(TABLE_I_S_MAXS)[None, :]
     p = stats.region_probability(alpha, e1, e2, qm, sm)
     f = stats.observed_frequency(q, s, qm, sm)
     assert p.shape == (4, 3)
@@ -258,7 +260,7 @@ def test_region_probability_matches_monte_carlo(alpha):
 
 def test_region_probability_against_dblquad():
     alpha = np.array([1.5, 2.2, 4.0])
-    e1, e2 = stats.PAPER_E1, stats.PAPER_E2
+    e1, e2 = paper.PAPER_E1, paper.PAPER_E2
     q_min, s_max = 0.05, 0.4
     minv = np.linalg.inv(np.column_stack([e1, e2]))
 
@@ -273,7 +275,7 @@ def test_region_probability_against_dblquad():
 
 
 def test_region_probability_limits():
-    e1, e2 = stats.PAPER_E1, stats.PAPER_E2
+    e1, e2 = paper.PAPER_E1, paper.PAPER_E2
     for alpha in (ALPHA, (0.4, 0.6, 0.8)):
         assert stats.region_probability(alpha, e1, e2, -np.inf, np.inf) == pytest.approx(1.0, abs=1e-9)
         assert stats.region_probability(alpha, e1, e2, 0.0, 10.0) == pytest.approx(1.0, abs=1e-9)
@@ -295,17 +297,17 @@ def test_observed_frequency_hand_built():
 
 def test_table_one():
     q, s = _cone_points(3000, seed=17)
-    fitted, observed = stats.table_one(stats.PAPER_ALPHA, stats.PAPER_E1, stats.PAPER_E2, q, s)
-    assert fitted.shape == observed.shape == stats.PAPER_TABLE_ONE.shape == (4, 3)
+    fitted, observed = stats.table_one(paper.PAPER_ALPHA, paper.PAPER_E1, paper.PAPER_E2, q, s)
+    assert fitted.shape == observed.shape == paper.PAPER_TABLE_ONE.shape == (4, 3)
     assert fitted[1, 2] == pytest.approx(
-        stats.region_probability(stats.PAPER_ALPHA, stats.PAPER_E1, stats.PAPER_E2, 0.05, 0.6), abs=0
+        stats.region_probability(paper.PAPER_ALPHA, paper.PAPER_E1, paper.PAPER_E2, 0.05, 0.6), abs=0
     )
     assert observed[2, 1] == stats.observed_frequency(q, s, 0.10, 0.4)
 
 
 # ----------------------------------------------------------------------------- bad input
 GOOD_X = np.random.default_rng(0).dirichlet([1.0, 2.0, 3.0], 100)
-E1, E2 = stats.PAPER_E1, stats.PAPER_E2
+E1, E2 = paper.PAPER_E1, paper.PAPER_E2
 
 BAD_CALLS = [
     ("q", lambda: stats.envelope_triangle([], [])),

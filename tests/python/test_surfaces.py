@@ -280,21 +280,21 @@ def test_triple_grasps_gathers_rows():
 @pytest.mark.parametrize(
     "make, match",
     [
-        (lambda: Surface(0.3, -0.5, 0.5), "^f must be callable"),
-        (lambda: Surface(lambda u, t: 0.3, 0.5, 0.5), "a and b"),
-        (lambda: Surface(lambda u, t: 0.3, float("nan"), 0.5), "^a must be finite"),
-        (lambda: Surface(lambda u, t: 0.3, -0.5, "top"), "^b must be a real number"),
-        (lambda: Surface(lambda u, t: np.cos(t), -0.5, 0.5), "^f must be finite and > 0"),
-        (lambda: Surface(lambda u, t: np.ones(3), -0.5, 0.5), r"^f\(u, theta\) must return"),
-        (lambda: Surface(lambda u, t: 0.3, -0.5, 0.5, f_u=1.0), "^f_u must be callable"),
-        (lambda: Surface(lambda u, t: 0.3, -0.5, 0.5, fd_step=0.0), "^fd_step must be > 0"),
-        (lambda: SURFACES["jar"].point(np.zeros((4, 3))), r"^uv must have shape \(\.\.\., 2\)"),
-        (lambda: SURFACES["jar"].normal([np.nan, 0.0]), "^uv must be finite"),
-        (lambda: SURFACES["jar"].sample(0), "^count must be >= 1"),
-        (lambda: SURFACES["jar"].sample(2.5), "^count must be an integer"),
-        (lambda: SURFACES["jar"].sample(10, grid=0), "^grid must be >= 1"),
-        (lambda: all_triples(-1), "^l must be >= 0"),
-        (lambda: all_triples(4.0), "^l must be an integer"),
+        (lambda: Surface(0.3, -0.5, 0.5), "^f: expected a callable"),
+        (lambda: Surface(lambda u, t: 0.3, 0.5, 0.5), "^b: expected a height other than a"),
+        (lambda: Surface(lambda u, t: 0.3, float("nan"), 0.5), "^a: expected a finite number"),
+        (lambda: Surface(lambda u, t: 0.3, -0.5, "top"), "^b: expected a finite number"),
+        (lambda: Surface(lambda u, t: np.cos(t), -0.5, 0.5), "^f: expected finite values > 0"),
+        (lambda: Surface(lambda u, t: np.ones(3), -0.5, 0.5), r"^f\(u, theta\): expected an array broadcastable"),
+        (lambda: Surface(lambda u, t: 0.3, -0.5, 0.5, f_u=1.0), "^f_u: expected a callable"),
+        (lambda: Surface(lambda u, t: 0.3, -0.5, 0.5, fd_step=0.0), "^fd_step: expected a finite number > 0"),
+        (lambda: SURFACES["jar"].point(np.zeros((4, 3))), r"^uv: expected shape \(\.\.\., 2\)"),
+        (lambda: SURFACES["jar"].normal([np.nan, 0.0]), "^uv: expected finite values"),
+        (lambda: SURFACES["jar"].sample(0), "^count: expected an integer >= 1"),
+        (lambda: SURFACES["jar"].sample(2.5), "^count: expected an integer"),
+        (lambda: SURFACES["jar"].sample(10, grid=0), "^grid: expected an integer >= 1"),
+        (lambda: all_triples(-1), "^l: expected an integer >= 0"),
+        (lambda: all_triples(4.0), "^l: expected an integer"),
         (lambda: triple_grasps(np.zeros((5, 2)), np.zeros((5, 3)), None, all_triples(5)), "^points"),
         (lambda: triple_grasps(np.zeros((5, 3)), np.zeros((4, 3)), None, all_triples(5)), "^normals"),
         (lambda: triple_grasps(np.zeros((5, 3)), np.zeros((5, 3)), np.zeros(3), all_triples(5)), "^tangents"),
@@ -402,8 +402,8 @@ def test_evaluate_triples_progress_sees_every_block():
 
 @pytest.mark.parametrize(
     "kw, match",
-    [(dict(count=2), "^count must be >= 3"), (dict(chunk=0), "^chunk must be >= 1"),
-     (dict(mu=[[0.6]]), "^mu must be")],
+    [(dict(count=2), "^count: expected an integer >= 3"), (dict(chunk=0), "^chunk: expected an integer >= 1"),
+     (dict(mu=[[0.6]]), "^mu: expected a float or a 1-D array")],
 )
 def test_evaluate_triples_bad_input(kw, match):
     with pytest.raises(ValueError, match=match):

@@ -114,8 +114,8 @@ def test_gradient_rule_never_lowers_a_smooth_objective(rng, start):
     # L = 4 (the u term), so delta = 0.2 < 2 / L: textbook monotone ascent, also when projected.
     x = np.stack([rng.random((6, 3)), TWO_PI * rng.random((6, 3))], axis=-1)
     # Central differences: the forward ones' O(h) bias overshoots the maximum by ~1e-11.
-    _, values = sy.gradient_ascent(_smooth, x, steps=60, delta=0.2, rule="gradient", return_values=True,
-                                   scheme="central")
+    values = sy.gradient_ascent(_smooth, x, steps=60, delta=0.2, rule="gradient", return_values=True,
+                                scheme="central").values
     assert np.all(np.diff(values, axis=0) >= -1e-12)
     np.testing.assert_allclose(values[-1], 3.0, atol=1e-6)  # converged to the maximum
 
@@ -124,8 +124,9 @@ def test_normalized_rule_rises_until_within_a_step_of_the_maximum(rng):
     # f(x + delta d) >= f(x) + delta |g| - L delta^2 / 2 with d = g / |g|: a rise while |g| > L delta / 2.
     x = np.stack([rng.random((6, 3)), TWO_PI * rng.random((6, 3))], axis=-1)
     delta, L = 0.01, 4.0
-    _, traj, values = sy.gradient_ascent(_smooth, x, steps=800, delta=delta, return_trajectory=True,
-                                         return_values=True, scheme="central")
+    r = sy.gradient_ascent(_smooth, x, steps=800, delta=delta, return_trajectory=True,
+                           return_values=True, scheme="central")
+    traj, values = r.trajectory, r.values
     gnorm = np.linalg.norm(_smooth_grad(traj[:-1]).reshape(800, 6, -1), axis=-1)
     rise = np.diff(values, axis=0)
     assert np.all(rise[gnorm > L * delta / 2] > 0)
@@ -143,7 +144,8 @@ def test_theta_wraps_and_u_stays_in_its_domain():
         return -(u[:, 0] - 1.5) ** 2 - (u[:, 1] + 0.5) ** 2 + np.cos(t[:, 0] - 0.3) + np.cos(t[:, 1] - 0.3)
 
     x = np.array([[[0.9, 6.1], [0.1, 6.2]]])
-    end, traj = sy.gradient_ascent(objective, x, steps=100, delta=0.02, return_trajectory=True)
+    r = sy.gradient_ascent(objective, x, steps=100, delta=0.02, return_trajectory=True)
+    end, traj = r.coords, r.trajectory
     pts = np.concatenate([s.reshape(-1, 2) for s in seen])
     assert pts[:, 0].min() >= 0.0 and pts[:, 0].max() <= 1.0  # never evaluated outside [0, 1]
     assert np.all((traj[..., 1] >= 0.0) & (traj[..., 1] < TWO_PI))
@@ -156,20 +158,21 @@ def test_F_on_the_box_never_leaves_u_domain():
     s = SURFACES["box"]
     x = _triples("box", 5, seed=2)[:2].copy()
     x[:, :, 0] = [[0.0, 1.0, 0.5], [1.0, 0.0, 0.99999]]
-    end = sy.ascend(s, x, 0.6, steps=3, delta=0.05)
+    end = sy.ascend(s, x, 0.6, steps=3, delta=0.05).coords
     assert np.all((end[..., 0] >= 0) & (end[..., 0] <= 1))
     assert np.all(np.isfinite(sy.F_mu(s, end, 0.6)))
 
 
 def test_plateaus_and_infinities():
     x = np.array([[[0.5, 1.0], [0.2, 2.0]]] * 2)
-    assert np.array_equal(sy.gradient_ascent(lambda y: np.zeros(len(y)), x, steps=3, delta=0.1), x)
-    assert np.array_equal(sy.gradient_ascent(lambda y: np.full(len(y), np.inf), x, steps=3, delta=0.1), x)
+    assert np.array_equal(sy.gradient_ascent(lambda y: np.zeros(len(y)), x, steps=3, delta=0.1).coords, x)
+    assert np.array_equal(
+        sy.gradient_ascent(lambda y: np.full(len(y), np.inf), x, steps=3, delta=0.1).coords, x)
 
     def towards_inf(y):  # +inf just above u = 0.5 of contact 0, flat elsewhere
         return np.where(y[:, 0, 0] > 0.5, np.inf, 0.0)
 
-    end = sy.gradient_ascent(towards_inf, x, steps=1, delta=0.1)
+    end = sy.gradient_ascent(towards_inf, x, steps=1, delta=0.1).coords
     np.testing.assert_allclose(end[:, 0, 0], 0.6)
     with pytest.raises(ValueError, match="objective"):
         sy.gradient_ascent(lambda y: np.full(len(y), np.nan), x, steps=1, delta=0.1)
@@ -180,19 +183,22 @@ def test_plateaus_and_infinities():
 def test_shapes_and_trajectories():
     s = SURFACES["bottle"]
     x = _triples("bottle", 5, seed=3)[:2]
-    end, traj, values = sy.ascend(s, x, 0.6, steps=2, delta=0.05, return_trajectory=True, return_values=True)
+    r = sy.ascend(s, x, 0.6, steps=2, delta=0.05, return_trajectory=True, return_values=True)
+    end, traj, values = r.coords, r.trajectory, r.values
     assert end.shape == (2, 3, 2) and traj.shape == (3, 2, 3, 2) and values.shape == (3, 2)
     np.testing.assert_array_equal(traj[0], x)
     np.testing.assert_array_equal(traj[-1], end)
     np.testing.assert_allclose(values[-1], sy.F_mu(s, end, 0.6))
-    end, traj, values = sy.algorithm1(s, x, N=3, M=2, return_trajectory=True, return_values=True)
+    r = sy.algorithm1(s, x, N=3, M=2, return_trajectory=True, return_values=True)
+    end, traj, values = r.coords, r.trajectory, r.values
     assert traj.shape == (7, 2, 3, 2) and values.shape == (7, 2)
     np.testing.assert_allclose(values[-1], sy.F_mu(s, end, 0.2))
     np.testing.assert_allclose(values[0], sy.F_mu(s, x, 1.0))
     np.testing.assert_allclose(values[2], sy.F_mu(s, traj[2], 0.6))  # stage 1 starts at step 2
-    end2 = sy.algorithm1(s, x, N=3, M=2, threads=1)
+    end2 = sy.algorithm1(s, x, N=3, M=2, threads=1).coords
     np.testing.assert_array_equal(end, end2)  # thread count does not change the result
-    assert sy.ascend_phi(s, x, steps=0).shape == (2, 3, 2)
+    plain = sy.ascend_phi(s, x, steps=0)
+    assert plain.coords.shape == (2, 3, 2) and plain.trajectory is None and plain.values is None
     np.testing.assert_allclose(sy.friction_schedule(1.0, 0.2, 5), [1.0, 0.8, 0.6, 0.4, 0.2])
 
 
@@ -200,9 +206,9 @@ def test_validation():
     s = SURFACES["bottle"]
     x = np.array([[[0.5, 1.0], [0.2, 2.0], [0.7, 3.0]]])
     cases = [
-        (lambda: sy.F_mu(s, x[0], 0.6), "uv"),
-        (lambda: sy.F_mu(s, x + [1.0, 0.0], 0.6), "uv"),
-        (lambda: sy.F_mu(s, np.full((1, 3, 2), np.nan), 0.6), "uv"),
+        (lambda: sy.F_mu(s, x[0], 0.6), "^coords"),
+        (lambda: sy.F_mu(s, x + [1.0, 0.0], 0.6), "^coords"),
+        (lambda: sy.F_mu(s, np.full((1, 3, 2), np.nan), 0.6), "^coords"),
         (lambda: sy.F_mu(s, x, -1.0), "mu"),
         (lambda: sy.F_mu("bottle", x, 0.6), "surface"),
         (lambda: sy.ascend(s, x, 0.6, steps=-1, delta=0.05), "steps"),
@@ -230,7 +236,7 @@ def test_algorithm1_raises_the_stable_share_at_low_friction():
                                             tangents=s.cone_tangent(y)))
 
     before = stable(x)
-    after = stable(sy.algorithm1(s, x, N=8, M=8, delta=0.05))
+    after = stable(sy.algorithm1(s, x, N=8, M=8, delta=0.05).coords)
     assert before <= 0.05
     assert after >= before + 0.3
 
@@ -241,14 +247,14 @@ def test_algorithm1_in_stages_is_one_run():
     s = SURFACES["box"]
     x = _triples("box", 6, seed=3)
     y = _triples("box", 6, seed=4)
-    whole = sy.algorithm1(s, x, N=6, M=3)
+    whole = sy.algorithm1(s, x, N=6, M=3).coords
     staged = x
     for levels in (range(0, 2), range(2, 5), range(5, 6)):
-        staged = sy.algorithm1(s, staged, N=6, M=3, levels=levels)
+        staged = sy.algorithm1(s, staged, N=6, M=3, levels=levels).coords
     assert np.array_equal(whole, staged)
-    both = sy.algorithm1(s, np.concatenate([x, y]), N=6, M=3)
+    both = sy.algorithm1(s, np.concatenate([x, y]), N=6, M=3).coords
     assert np.array_equal(both[: len(x)], whole)
-    assert np.array_equal(both[len(x):], sy.algorithm1(s, y, N=6, M=3))
+    assert np.array_equal(both[len(x):], sy.algorithm1(s, y, N=6, M=3).coords)
     for bad in (range(0, 7), range(0, 6, 2), [0, 1], range(-1, 2)):
         with pytest.raises(ValueError, match="^levels"):
             sy.algorithm1(s, x, N=6, M=3, levels=bad)
@@ -259,7 +265,7 @@ def test_stencil_batches_warm_start_to_the_same_values():
     # (similar=7): the values must be those of grasps solved one by one.
     s = SURFACES["bottle"]
     x = _triples("bottle", 8, seed=11)
-    points, _ = sy._stencil(x, sy.FD_STEP, "forward")
+    points, _ = sy.stencil(s, x, sy.FD_STEP, "forward")
     flat = points.reshape(-1, 3, 2)
     for mu in (0.2, 0.6, 1.0):
         grouped = sy.F_mu(s, flat, mu, similar=points.shape[1])

@@ -19,6 +19,8 @@ from typing import Any, Callable, Iterable
 
 import numpy as np
 
+from fgrasp._progress import progress_bar
+
 # Bump when a change to the code changes what an unchanged parameter set computes.
 CACHE_VERSION = 2
 
@@ -143,10 +145,7 @@ class Context:
 
     def progress(self, iterable: Iterable, *, desc: str, total: int | None = None):
         """A progress bar over ``iterable`` (tqdm on stderr; hidden when stderr is no terminal)."""
-        from tqdm.auto import tqdm
-
-        return tqdm(iterable, desc=desc, total=total, disable=None if self._progress else True,
-                    leave=False, dynamic_ncols=True)
+        return progress_bar(iterable, desc=desc, total=total, enabled=self._progress)
 
     def workers(self) -> int:
         """How many independent chains `run_chains` runs at once: the run's thread count."""

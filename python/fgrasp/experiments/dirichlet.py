@@ -7,8 +7,33 @@ import itertools
 import numpy as np
 
 from fgrasp import stats
+from fgrasp.constants import TABLE_I_Q_MINS, TABLE_I_S_MAXS
 from fgrasp.experiments.base import Context, Experiment, Result
 from fgrasp.experiments.generic import LAW_LABEL
+
+# The paper's numbers (Sec. IV-B, Table I), for reports that set ours beside them.
+PAPER_ALPHA = np.array([1.0001, 2.2273, 9.8739])
+PAPER_E1 = np.array([0.5756, 0.9094])
+PAPER_E2 = np.array([0.0017, 1.0762])
+PAPER_P_VALUE = 0.833
+#: Table I, fitted probabilities: rows ``Q >= q_min``, columns ``S <= s_max``.
+PAPER_TABLE_ONE = np.array(
+    [
+        [0.1003, 0.4317, 0.6002],
+        [0.0196, 0.2097, 0.2913],
+        [0.0001, 0.0352, 0.0923],
+        [0.0, 0.0042, 0.0203],
+    ]
+)
+#: Table I, observed relative frequencies (the bracketed values).
+PAPER_TABLE_ONE_OBSERVED = np.array(
+    [
+        [0.1127, 0.4576, 0.6109],
+        [0.0189, 0.1994, 0.3062],
+        [0.00007, 0.0379, 0.0902],
+        [0.0, 0.0046, 0.0236],
+    ]
+)
 
 
 def _params(scale: str) -> dict:
@@ -38,13 +63,13 @@ def _run(p: dict, ctx: Context) -> Result:
         boot = stats.chi2_test(x, alpha, bins=tuple(p["bins"]), n_sim=p["n_sim_refit"], refit=True,
                                seed=ctx.subseed("chi2-refit", law))
         fitted, observed = stats.table_one(alpha, e1, e2, q, s)
-        paper_model, _ = stats.table_one(stats.PAPER_ALPHA, stats.PAPER_E1, stats.PAPER_E2, q, s)
+        paper_model, _ = stats.table_one(PAPER_ALPHA, PAPER_E1, PAPER_E2, q, s)
         # Can the paper's Table I be derived from its stated parameters under any labelling?
         deviations = []
         for perm in itertools.permutations(range(3)):
-            for edges in ((stats.PAPER_E1, stats.PAPER_E2), (stats.PAPER_E2, stats.PAPER_E1)):
-                t, _ = stats.table_one(stats.PAPER_ALPHA[list(perm)], *edges, q, s)
-                deviations.append(float(np.max(np.abs(t - stats.PAPER_TABLE_ONE))))
+            for edges in ((PAPER_E1, PAPER_E2), (PAPER_E2, PAPER_E1)):
+                t, _ = stats.table_one(PAPER_ALPHA[list(perm)], *edges, q, s)
+                deviations.append(float(np.max(np.abs(t - PAPER_TABLE_ONE))))
         se = np.sqrt(np.diag(stats.dirichlet_covariance(alpha, len(x))))
         numbers[law] = {
             "points": int(len(q)),
@@ -91,7 +116,7 @@ def _report(p: dict, r: Result, ctx: Context) -> str:
         f3 = plot_simplex_points(pts, ctx.figure(f"fig3_right_simplex_{law}"))
         f4 = plot_density_vs_histogram(pts, np.array(x["alpha"]), ctx.figure(f"fig4_density_{law}"))
         a, se = np.array(x["alpha"]), np.array(x["alpha_se"])
-        off = (a - stats.PAPER_ALPHA) / se
+        off = (a - PAPER_ALPHA) / se
         lines += [
             f"### {LAW_LABEL[law]} ({x['points']} points of W')",
             "",
@@ -99,11 +124,11 @@ def _report(p: dict, r: Result, ctx: Context) -> str:
             "",
             "| | paper | ours |",
             "|---|---|---|",
-            f"| e1 | {_fmt_vec(stats.PAPER_E1)} | {_fmt_vec(x['e1'])} |",
-            f"| e2 | {_fmt_vec(stats.PAPER_E2)} | {_fmt_vec(x['e2'])} |",
-            f"| alpha | {_fmt_vec(stats.PAPER_ALPHA)} | {_fmt_vec(a)} ± {_fmt_vec(se)} (ML s.e.) |",
+            f"| e1 | {_fmt_vec(PAPER_E1)} | {_fmt_vec(x['e1'])} |",
+            f"| e2 | {_fmt_vec(PAPER_E2)} | {_fmt_vec(x['e2'])} |",
+            f"| alpha | {_fmt_vec(PAPER_ALPHA)} | {_fmt_vec(a)} ± {_fmt_vec(se)} (ML s.e.) |",
             f"| mean p-value of {p['tests']} Pearson tests, {p['bins'][0]} x {p['bins'][1]} cells "
-            f"(alpha as known) | {stats.PAPER_P_VALUE} | {_p(x['p_mean'], p['n_sim'])} (range "
+            f"(alpha as known) | {PAPER_P_VALUE} | {_p(x['p_mean'], p['n_sim'])} (range "
             f"{min(x['p_values']):.3f}-{max(x['p_values']):.3f}) |",
             f"| p-value, {p['bins_coarse'][0]} x {p['bins_coarse'][1]} cells | - | "
             f"{_p(x['p_coarse'], p['n_sim'])} |",
@@ -120,8 +145,8 @@ def _report(p: dict, r: Result, ctx: Context) -> str:
             "",
             "Table I: fitted probability (observed frequency); the paper's beside.",
             "",
-            *_table(stats.PAPER_Q_MINS, stats.PAPER_S_MAXS, x["table_fitted"], stats.PAPER_TABLE_ONE,
-                    stats.PAPER_TABLE_ONE_OBSERVED, x["table_observed"]),
+            *_table(TABLE_I_Q_MINS, TABLE_I_S_MAXS, x["table_fitted"], PAPER_TABLE_ONE,
+                    PAPER_TABLE_ONE_OBSERVED, x["table_observed"]),
             "",
         ]
     paper_model = np.array(r.numbers[p["laws"][0]]["table_paper_model"])
@@ -129,7 +154,7 @@ def _report(p: dict, r: Result, ctx: Context) -> str:
         "A check on the paper's own Table I: integrating the paper's Dir(1.0001, 2.2273, 9.8739) over "
         "the paper's triangle (the map of Sec. IV-B: e1 -> x1, e2 -> x2, origin -> x3) gives, for "
         "Q >= 0.02, " + ", ".join(f"{v:.4f}" for v in paper_model[0]) +
-        " where the paper prints " + ", ".join(f"{v:.4f}" for v in stats.PAPER_TABLE_ONE[0]) +
+        " where the paper prints " + ", ".join(f"{v:.4f}" for v in PAPER_TABLE_ONE[0]) +
         f". Over all 6 orderings of alpha and both orderings of the edges, the closest table still "
         f"differs from the printed one by {r.numbers[p['laws'][0]]['paper_model_best_max_deviation']:.3f} "
         "in its worst cell (the integration itself is held to Monte-Carlo estimates in the tests), so "

@@ -77,8 +77,7 @@ def _stats_run(p: dict, ctx: Context) -> Result:
         r = ctx.step(name, compute)
         q, s = r["q"], r["s"]
         fc = q > 0
-        with np.errstate(divide="ignore", invalid="ignore"):
-            phi = np.where(s > 0, q / np.where(s > 0, s, 1.0), np.where(q > 0, np.inf, 0.0))
+        phi = fgrasp.phi_from(q, s)
         example = _nearest(q, s, p["example_targets"][name])
         inside = (q <= FIG6_AXES["q"][1]) & (s <= FIG6_AXES["s"][1])
         numbers[name] = {

@@ -45,11 +45,6 @@ def _q_and_s(surface, uv, p, ctx) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(q), np.asarray(s)
 
 
-def _phi(q, s):
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(s > 0, q / np.where(s > 0, s, 1.0), np.where(q > 0, np.inf, 0.0))
-
-
 # -- Figs. 7 and 8: ascent on Phi from one seed per (Q, S) box -------------------------------
 def _phi_params(scale: str) -> dict:
     return {
@@ -97,11 +92,11 @@ def _phi_run(p: dict, ctx: Context) -> Result:
         parts, values = [x], []
         for start in ctx.progress(range(0, p["steps"], SEGMENT), desc=f"Fig. 7: ascent on Phi, {name}"):
             def compute(x=x, start=start):
-                end, traj, vals = sy.ascend_phi(
+                r = sy.ascend_phi(
                     surface, x, mu=p["mu"], a=p["a"], b=p["b"], n=p["n"], steps=min(SEGMENT, p["steps"] - start),
                     delta=p["delta"], h=p["h"], rule=p["rule"], scheme=p["scheme"], return_trajectory=True, return_values=True,
                     **_kw(ctx))
-                return {"traj": traj[1:], "values": vals[:-1]}
+                return {"traj": r.trajectory[1:], "values": r.values[:-1]}
 
             seg = ctx.step(f"{name}-steps-{start}", compute)
             parts.append(seg["traj"])
@@ -110,7 +105,7 @@ def _phi_run(p: dict, ctx: Context) -> Result:
         traj = np.concatenate([parts[0][None], *parts[1:]])
         q1, s1 = _q_and_s(surface, traj[-1], p, ctx)
         q0, s0 = q_c[seeds], s_c[seeds]
-        phi0, phi1 = _phi(q0, s0), _phi(q1, s1)
+        phi0, phi1 = fgrasp.phi_from(q0, s0), fgrasp.phi_from(q1, s1)
         vals = np.concatenate(values + [phi1[None]])  # (steps + 1, G), Phi along the ascent
         fin = np.isfinite(phi1)
         numbers[name] = {
@@ -153,7 +148,7 @@ def _phi_report(p: dict, r: Result, ctx: Context) -> str:
             "cloud_q": stats.arrays[f"{name}_q"], "cloud_s": stats.arrays[f"{name}_s"],
             "q0": a[f"{name}_q0"], "s0": a[f"{name}_s0"], "q1": a[f"{name}_q1"], "s1": a[f"{name}_s1"],
             "picked": [fig9_pick(a[f"{name}_s0"])]}
-        bars[name] = (_phi(a[f"{name}_q0"], a[f"{name}_s0"]), _phi(a[f"{name}_q1"], a[f"{name}_s1"]))
+        bars[name] = (fgrasp.phi_from(a[f"{name}_q0"], a[f"{name}_s0"]), fgrasp.phi_from(a[f"{name}_q1"], a[f"{name}_s1"]))
     f7 = plot_phi_scatter(panels, ctx.figure("fig7_phi_ascent"))
     f8 = plot_phi_bars(bars, ctx.figure("fig8_phi_bars"), paper_band=PAPER_PHI_FINAL)
 
@@ -184,7 +179,7 @@ def _phi_report(p: dict, r: Result, ctx: Context) -> str:
         f"within the box, from the {x[p['surfaces'][0]]['cloud_triples']} triples of {x[p['surfaces'][0]]['cloud_contacts']} contacts "
         f"of `{STATS}` (the grey cloud, the same as Fig. 6). Then {p['steps']} steps of fixed-length "
         f"gradient ascent on H = Phi^{p['n']}_{{{p['a']},{p['b']},{p['mu']}}}: each step moves the grasp by "
-        f"delta = {p['delta']} in (u, theta) coordinates along the central-difference gradient "
+        f"delta = {p['delta']} in (u, theta) coordinates along the {p['scheme']}-difference gradient "
         f"(h = {p['h']:g}), u clipped to [0, 1], theta wrapped (see `fgrasp.synthesis`).",
         "",
         f"![Fig. 7](figures/{f7.name})",
@@ -357,11 +352,11 @@ def _alg1_run(p: dict, ctx: Context) -> Result:
             here = x[name, what, block.start]
             if what == "plain":
                 def compute():
-                    return {"x": sy.ascend(surface, here, p["mu_end"], steps=arg, threads=threads, **common)}
+                    return {"x": sy.ascend(surface, here, p["mu_end"], steps=arg, threads=threads, **common).coords}
             else:
                 def compute():
                     return {"x": sy.algorithm1(surface, here, mu_start=p["mu_start"], mu_end=p["mu_end"], N=p["N"],
-                                               M=p["M"], levels=arg, threads=threads, **common)}
+                                               M=p["M"], levels=arg, threads=threads, **common).coords}
             x[name, what, block.start] = ctx.step(f"{name}-{what}-runs{block.start}-{key}", compute)["x"]
         return run
 

@@ -1,1 +1,2 @@
-"""Figures of the paper. Each module imports matplotlib lazily, inside its functions."""
+"""Figures of the paper and of the experiments beyond it. matplotlib (an optional dependency,
+``fgrasp[plot]``) is imported only when a figure is drawn, never through pyplot."""

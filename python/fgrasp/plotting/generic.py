@@ -6,14 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
+from fgrasp.plotting._canvas import figure, subplots
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def plot_stable_fractions(mus, curves: dict[str, tuple[np.ndarray, np.ndarray]], path,
@@ -23,9 +17,8 @@ def plot_stable_fractions(mus, curves: dict[str, tuple[np.ndarray, np.ndarray]],
     ``curves`` maps a label to (mean, std) arrays in percent, one value per ``mus``.
     ``paper`` maps mu to the paper's percentage, drawn as black crosses.
     """
-    plt = _pyplot()
     mus = np.asarray(mus)
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(6.4, 6.4), height_ratios=[3, 2])
+    fig, (top, bottom) = subplots(2, 1, figsize=(6.4, 6.4), height_ratios=[3, 2])
     zoom = mus <= zoom_max + 1e-12
     for label, (mean, std) in curves.items():
         top.errorbar(mus, mean, yerr=std, capsize=2, lw=1, label=label)
@@ -44,7 +37,6 @@ def plot_stable_fractions(mus, curves: dict[str, tuple[np.ndarray, np.ndarray]],
     fig.suptitle(r"Fig. 2: stable grasps among uniform samples from $\mathcal{D}(2)$")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return Path(path)
 
 
@@ -55,11 +47,10 @@ def plot_quality_sensitivity(panels: dict[str, tuple[np.ndarray, np.ndarray]], p
 
     ``highlight`` maps a panel label to (k, 2) points drawn in red (the example grasps).
     """
-    plt = _pyplot()
     k = len(panels)
     cols = min(k, 2)
     rows = (k + cols - 1) // cols
-    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.8 * rows), squeeze=False)
+    fig, axes = subplots(rows, cols, figsize=(4.6 * cols, 3.8 * rows), squeeze=False)
     for ax, (label, (q, s)) in zip(axes.flat, panels.items()):
         ax.scatter(q, s, s=1, c="0.45", alpha=0.5, linewidths=0, rasterized=True)
         if highlight and label in highlight:
@@ -73,5 +64,4 @@ def plot_quality_sensitivity(panels: dict[str, tuple[np.ndarray, np.ndarray]], p
         fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return Path(path)

@@ -1,7 +1,6 @@
 """Figures of the Dirichlet model of Sec. IV-B: Fig. 3 (right) and Fig. 4.
 
-matplotlib is imported lazily inside each function and drawn through the Agg canvas directly
-(no pyplot, so no global backend state is touched).
+matplotlib is imported lazily (`fgrasp.plotting._canvas`).
 """
 
 from __future__ import annotations
@@ -13,23 +12,15 @@ import numpy as np
 import numpy.typing as npt
 from scipy import special
 
-from fgrasp import stats
+from fgrasp import _validate as v
+from fgrasp.plotting._canvas import figure
 
 
 def _simplex_points(x: npt.ArrayLike) -> np.ndarray:
-    arr = stats._simplex_points(x)  # the same checks as the statistics, then 3 columns
+    arr = v.simplex_points(x)  # the same checks as the statistics, then 3 columns
     if arr.shape[1] != 3:
-        raise ValueError(f"x: expected shape (n, 3), got {arr.shape}")
+        raise v.fail("x", "shape (n, 3)", arr)
     return arr
-
-
-def _figure(figsize: tuple[float, float]):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=figsize)
-    FigureCanvasAgg(fig)
-    return fig
 
 
 def plot_simplex_points(
@@ -59,11 +50,10 @@ def plot_simplex_points(
         If ``x`` is not (n, 3), empty or non-finite, or ``max_points < 1``.
     """
     arr = _simplex_points(x)
-    if max_points < 1:
-        raise ValueError(f"max_points: must be >= 1, got {max_points}")
+    max_points = v.integer(max_points, "max_points", 1)
     if arr.shape[0] > max_points:
         arr = arr[np.random.default_rng(seed).choice(arr.shape[0], max_points, replace=False)]
-    fig = _figure((5.0, 4.5))
+    fig = figure((5.0, 4.5))
     ax = fig.add_subplot(projection="3d")
     tri = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 0, 0]], dtype=float)
     ax.plot(tri[:, 0], tri[:, 1], tri[:, 2], color="k", lw=0.8)
@@ -109,13 +99,9 @@ def plot_density_vs_histogram(
         On bad ``x``, ``alpha`` (shape not (3,), non-finite, <= 0), ``bins`` or ``grid``.
     """
     arr = _simplex_points(x)
-    a = np.asarray(alpha, dtype=float)
-    if a.shape != (3,) or not np.all(np.isfinite(a)) or np.any(a <= 0):
-        raise ValueError(f"alpha: expected 3 finite entries > 0, got {alpha}")
-    if bins < 2:
-        raise ValueError(f"bins: must be >= 2, got {bins}")
-    if grid < 10:
-        raise ValueError(f"grid: must be >= 10, got {grid}")
+    a = v.concentrations(alpha, 3)
+    bins = v.integer(bins, "bins", 2)
+    grid = v.integer(grid, "grid", 10)
 
     log_norm = special.gammaln(a.sum()) - special.gammaln(a).sum()
     # Grid inside the open simplex so density singularities of alpha < 1 stay finite.
@@ -134,7 +120,7 @@ def plot_density_vs_histogram(
     cx, cy = np.meshgrid(xe[:-1], ye[:-1], indexing="ij")
     keep = (cx + cy + width <= 1.0 + 1e-12) & (h > 0)  # cells wholly inside the simplex
 
-    fig = _figure((6.0, 5.0))
+    fig = figure((6.0, 5.0))
     ax = fig.add_subplot(projection="3d")
     ax.bar3d(cx[keep], cy[keep], 0.0, width, width, h[keep], color="tab:orange", alpha=0.5, shade=True)
     # A wireframe, so the bars below it stay visible.

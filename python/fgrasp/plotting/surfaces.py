@@ -1,5 +1,5 @@
 """Renderings of parametric surfaces, sampled contacts and friction cones (friction paper
-Fig. 5).  matplotlib is imported lazily, with the Agg backend, inside each function."""
+Fig. 5). matplotlib is imported lazily (`fgrasp.plotting._canvas`)."""
 
 from __future__ import annotations
 
@@ -11,6 +11,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from fgrasp import _validate as v
+from fgrasp.plotting._canvas import figure
+
 __all__ = ["plot_surface", "plot_surfaces_grid", "plot_surface_statistics", "plot_friction_curves"]
 
 _SURFACE_COLOR = "#e9a6d2"  # the pink of the paper's renders
@@ -19,26 +22,18 @@ _GRASP_COLOR = "#d00000"
 _MESH = (90, 160)  # (u, theta) mesh resolution
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
 
 def _contact_points(surface, contacts: npt.ArrayLike) -> np.ndarray:
     arr = np.asarray(contacts, dtype=float)
     if arr.ndim != 2 or arr.shape[1] not in (2, 3):
-        raise ValueError(f"contacts must have shape (n, 2) of (u, theta) or (n, 3) of points, got {arr.shape}")
+        raise v.fail("contacts", "shape (n, 2) of (u, theta) or (n, 3) of points", arr)
     return surface.point(arr) if arr.shape[1] == 2 else arr
 
 
 def _draw_grasp(ax, surface, grasp, mu: float, color: str) -> None:
     g = np.asarray(grasp, dtype=float)
     if g.ndim != 2 or g.shape[1] != 2:
-        raise ValueError(f"grasp must have shape (m, 2) of (u, theta), got {g.shape}")
+        raise v.fail("grasp", "shape (m, 2) of (u, theta)", g)
     points, normals, tangents = surface.point(g), surface.normal(g), surface.cone_tangent(g)
     length = 0.18
     half = math.atan(mu)
@@ -115,18 +110,14 @@ def plot_surface(
     -------
     The path, as given.
     """
-    if not (isinstance(mu, (int, float)) and mu > 0 and math.isfinite(mu)):
-        raise ValueError(f"mu must be a positive finite number, got {mu!r}")
-    plt = _pyplot()
+    mu = v.positive(mu, "mu")
     own = ax is None
     if own:
-        fig = plt.figure(figsize=(5, 5))
+        fig = figure(figsize=(5, 5))
         ax = fig.add_subplot(projection="3d")
     _draw(ax, surface, contacts, grasp, mu)
     if path is not None:
         ax.figure.savefig(path, dpi=120, bbox_inches="tight")
-    if own:
-        plt.close(ax.figure)
     return path
 
 
@@ -156,12 +147,11 @@ def plot_surfaces_grid(
     The path, as given.
     """
     if not surfaces_dict:
-        raise ValueError("surfaces_dict must contain at least one surface")
-    plt = _pyplot()
+        raise v.fail("surfaces_dict", "at least one surface", surfaces_dict)
     n = len(surfaces_dict)
     cols = 2 if n > 1 else 1
     rows = math.ceil(n / cols)
-    fig = plt.figure(figsize=(5 * cols, 5 * rows))
+    fig = figure(figsize=(5 * cols, 5 * rows))
     for i, (name, surface) in enumerate(surfaces_dict.items()):
         ax = fig.add_subplot(rows, cols, i + 1, projection="3d")
         plot_surface(
@@ -170,7 +160,6 @@ def plot_surfaces_grid(
         ax.set_title(name)
     fig.subplots_adjust(left=0, right=1, bottom=0, top=0.95, wspace=0, hspace=0.05)
     fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
     return path
 
 
@@ -237,9 +226,8 @@ def plot_friction_curves(
     -------
     The path, as given.
     """
-    plt = _pyplot()
     x = np.asarray(mus, dtype=float)
-    fig = plt.figure(figsize=(10, 4.2))
+    fig = figure(figsize=(10, 4.2))
     ax = fig.add_subplot(1, 2, 1)
     for label, (q, color) in curves.items():
         ax.plot(x, np.asarray(q, dtype=float), color=color, lw=1.5, label=label)
@@ -257,5 +245,4 @@ def plot_friction_curves(
         fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path

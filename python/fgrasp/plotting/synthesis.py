@@ -1,6 +1,6 @@
 """Figures of Sec. IV-D and IV-E: ascent on Phi (Figs. 7-9) and Algorithm 1 (Fig. 10).
 
-matplotlib is imported lazily, with the Agg backend, inside each function.
+matplotlib is imported lazily (`fgrasp.plotting._canvas`).
 """
 
 from __future__ import annotations
@@ -11,19 +11,13 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import numpy.typing as npt
 
+from fgrasp.plotting._canvas import figure, subplots
+
 __all__ = ["plot_phi_scatter", "plot_phi_bars", "plot_ascent_trajectories", "plot_stable_runs"]
 
 _BEFORE, _AFTER, _PICK = "#1f3fd0", "#22b022", "#e01010"
 _GREY = "0.6"
 
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def plot_phi_scatter(panels: Mapping[str, dict], path: str | os.PathLike[str], *,
@@ -39,8 +33,7 @@ def plot_phi_scatter(panels: Mapping[str, dict], path: str | os.PathLike[str], *
     path : path-like
         Output PNG.
     """
-    plt = _pyplot()
-    fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 4.4), squeeze=False)
+    fig, axes = subplots(1, len(panels), figsize=(4.2 * len(panels), 4.4), squeeze=False)
     for ax, (title, d) in zip(axes[0], panels.items()):
         ax.scatter(d["cloud_q"], d["cloud_s"], s=0.3, color=_GREY, alpha=0.35, rasterized=True, linewidths=0)
         for a, b, c, e in zip(d["q0"], d["s0"], d["q1"], d["s1"]):
@@ -58,7 +51,6 @@ def plot_phi_scatter(panels: Mapping[str, dict], path: str | os.PathLike[str], *
     axes[0][0].legend(loc="upper right", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path
 
 
@@ -74,8 +66,7 @@ def plot_phi_bars(panels: Mapping[str, tuple[npt.ArrayLike, npt.ArrayLike]], pat
     paper_band : (low, high), optional
         The paper's range of final values, drawn as dashed lines.
     """
-    plt = _pyplot()
-    fig, axes = plt.subplots(len(panels), 1, figsize=(7.0, 2.6 * len(panels)), squeeze=False)
+    fig, axes = subplots(len(panels), 1, figsize=(7.0, 2.6 * len(panels)), squeeze=False)
     finite_max = max([float(np.max(np.where(np.isfinite(v), v, 0.0), initial=0.0))
                       for pair in panels.values() for v in map(np.asarray, pair)] + [0.7])
     top = 1.25 * finite_max  # room for the legend above the short bars on the left
@@ -100,7 +91,6 @@ def plot_phi_bars(panels: Mapping[str, tuple[npt.ArrayLike, npt.ArrayLike]], pat
     axes[0, 0].legend(loc="upper left", fontsize=8, ncol=3)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path
 
 
@@ -125,8 +115,7 @@ def plot_ascent_trajectories(rows: Sequence[dict], path: str | os.PathLike[str])
     """
     from fgrasp.plotting.surfaces import plot_surface
 
-    plt = _pyplot()
-    fig = plt.figure(figsize=(10.0, 4.4 * len(rows)))
+    fig = figure(figsize=(10.0, 4.4 * len(rows)))
     grid = fig.add_gridspec(len(rows), 2, width_ratios=[1.0, 1.25])
     for r, row in enumerate(rows):
         ax = fig.add_subplot(grid[r, 0])
@@ -149,7 +138,6 @@ def plot_ascent_trajectories(rows: Sequence[dict], path: str | os.PathLike[str])
         _sticks(ax3, surface, traj[-1], _BEFORE)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path
 
 
@@ -164,8 +152,7 @@ def plot_stable_runs(panels: Mapping[str, dict], path: str | os.PathLike[str]):
         mapping the same keys to (low, high).
     path : path-like
     """
-    plt = _pyplot()
-    fig, axes = plt.subplots(len(panels), 1, figsize=(6.4, 2.9 * len(panels)), squeeze=False)
+    fig, axes = subplots(len(panels), 1, figsize=(6.4, 2.9 * len(panels)), squeeze=False)
     colors = {"alg1": _BEFORE, "plain": _AFTER, "random": _PICK}
     labels = {"alg1": "Algorithm 1", "plain": "plain ascent of $F_{\\mu_{end}}$", "random": "random triples"}
     for ax, (title, d) in zip(axes[:, 0], panels.items()):
@@ -187,5 +174,4 @@ def plot_stable_runs(panels: Mapping[str, dict], path: str | os.PathLike[str]):
     axes[-1, 0].set_xlabel("run (shaded: the paper's range)")
     fig.tight_layout(rect=(0, 0, 1, 0.95))
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path
