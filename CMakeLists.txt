@@ -42,6 +42,7 @@ add_library(fgrasp_core STATIC
   cpp/src/outside_quality.cpp
   cpp/src/polytope6.cpp
   cpp/src/sampling.cpp
+  cpp/src/tolerance.cpp
 )
 target_include_directories(fgrasp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
 target_link_libraries(fgrasp_core

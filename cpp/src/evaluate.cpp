@@ -54,4 +54,8 @@ QualityResult evaluate(const Wrenches& w, Method method, Want want) {
   return evaluate(w, method, want, ContactLayout{});
 }
 
+QualityResult quality(const Grasp& grasp, double mu, const WrenchOptions& options) {
+  return evaluate(wrench_points(grasp, mu, options), Method::Auto, Want::Signed);
+}
+
 }  // namespace fgrasp

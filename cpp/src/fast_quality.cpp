@@ -11,6 +11,7 @@
 #include "min_norm_point.hpp"
 #include "outside_quality.hpp"
 #include "polytope6.hpp"
+#include "snap_quality.hpp"
 
 namespace fgrasp {
 
@@ -23,21 +24,11 @@ using detail::kCheckRel;
 using detail::kConvergeRel;
 using detail::kOriginRel;
 using detail::kVisibleRel;
+using detail::snap_quality;
 using detail::wrench_scale;
 
-QualityResult certified(double signed_q, double band, Solver solver, int facets) {
-  QualityResult r;
-  r.signed_quality = std::abs(signed_q) <= band ? 0.0 : signed_q;
-  r.force_closed = r.signed_quality > band;
-  r.quality = r.force_closed ? r.signed_quality : 0.0;
-  r.facets = facets;
-  r.status = HullStatus::Full;
-  r.solver = solver;
-  return r;
-}
-
 // Q = 0 is proven; Q^ is not known beyond Q^ <= band (callers asking for Q^ never get this).
-QualityResult zero_quality(Solver solver) { return certified(0.0, 1.0, solver, 0); }
+QualityResult zero_quality(Solver solver) { return snap_quality(0.0, 1.0, solver, 0); }
 
 struct EpaOutcome {
   enum class Kind { Converged, ForceClosed, Broken } kind = Kind::Broken;
@@ -248,7 +239,7 @@ std::optional<QualityResult> fast_quality(const Wrenches& w, Want want,
       record->kind = WarmStart::Kind::Inside;
       record->inner = poly.vertices();
     }
-    QualityResult r = certified(e.lambda, band, Solver::Epa, poly.alive());
+    QualityResult r = snap_quality(e.lambda, band, Solver::Epa, poly.alive());
     // ForceClosed: a lower bound on Q above the band, so force closure is all that is certified.
     if (e.kind == EpaOutcome::Kind::ForceClosed) r.quality = r.signed_quality = 1.0;
     return r;
@@ -267,13 +258,13 @@ std::optional<QualityResult> fast_quality(const Wrenches& w, Want want,
       std::copy(near.simplex, near.simplex + near.size, record->near_points.begin());
       std::copy(near.weights, near.weights + near.size, record->near_weights.begin());
     }
-    if (near.x.norm() <= band) return certified(0.0, band, bound, 0);
+    if (near.x.norm() <= band) return snap_quality(0.0, band, bound, 0);
     if (n > max_hull_points) return std::nullopt;
     double q = 0.0;
     int facets = 0;
     Solver solver = Solver::Hull;
     if (!hull_min_offset(poly, w, near, scale, q, facets, solver, record)) return std::nullopt;
-    return certified(q, band, solver, facets);
+    return snap_quality(q, band, solver, facets);
   };
 
   // Warm starts (see WarmStart): tried first, the cold search below wherever they fail.
@@ -282,7 +273,7 @@ std::optional<QualityResult> fast_quality(const Wrenches& w, Want want,
     int facets = 0;
     // The certified facet below zero proves Q^ < 0; the local hull gives its exact value.
     if (warm_min_offset(poly, w, *hint, scale, q, facets))
-      return certified(q, band, Solver::LocalHull, facets);
+      return snap_quality(q, band, Solver::LocalHull, facets);
   }
   if (hint && hint->kind == WarmStart::Kind::Inside && hint->inner.size() >= 7) {
     bool fits = true;
@@ -320,7 +311,7 @@ std::optional<QualityResult> fast_quality(const Wrenches& w, Want want,
   if (!outside) return std::nullopt;
   // Q^ <= band by the last facet. With the origin within band of conv W, also Q^ >= -band.
   if (!signed_wanted || mn.x.norm() <= band)
-    return certified(0.0, band, Solver::Epa, poly.alive());
+    return snap_quality(0.0, band, Solver::Epa, poly.alive());
   return signed_outside(Solver::Epa);
 }
 

@@ -7,17 +7,13 @@
 
 #include "fgrasp/quality.hpp"
 #include "fgrasp/tolerance.hpp"
+#include "snap_quality.hpp"
 
 extern "C" {
 #include <libqhull_r/qhull_ra.h>
 }
 
 namespace fgrasp {
-
-double quality_tolerance(const Wrenches& w) {
-  const double scale = w.rows() > 0 ? w.rowwise().norm().maxCoeff() : 0.0;
-  return kQualityRelTol * std::max(1.0, scale);
-}
 
 namespace {
 
@@ -93,22 +89,14 @@ AffineAnalysis analyse_affine_hull(const Wrenches& w) {
   return a;
 }
 
-QualityResult finish(double signed_q, const Wrenches& w, int facets, HullStatus status) {
-  QualityResult r;
-  const double tol = quality_tolerance(w);
-  r.signed_quality = std::abs(signed_q) <= tol ? 0.0 : signed_q;
-  r.force_closed = r.signed_quality > tol;
-  r.quality = r.force_closed ? r.signed_quality : 0.0;
-  r.facets = facets;
-  r.status = status;
-  return r;
-}
-
 }  // namespace
 
 QualityResult quality_qhull(const Wrenches& w) {
+  using detail::snap_quality;
+  const double band = quality_tolerance(w);
   const AffineAnalysis affine = analyse_affine_hull(w);
-  if (affine.flat) return finish(-affine.flat_offset, w, 0, HullStatus::Flat);
+  if (affine.flat)
+    return snap_quality(-affine.flat_offset, band, Solver::Qhull, 0, HullStatus::Flat);
 
   // "Q0": no pre-merging, the fast exact option on these inputs; on a precision error retry with
   // qhull's merged defaults, whose merged facets are still exact supporting hyperplanes to ~1e-15.
@@ -119,14 +107,11 @@ QualityResult quality_qhull(const Wrenches& w) {
     if (run.run(points, kOptions[attempt]) != qh_ERRnone) continue;
     int facets = 0;
     const double q = run.min_offset(facets);
-    return finish(q, w, facets, attempt == 0 ? HullStatus::Full : HullStatus::Retried);
+    return snap_quality(q, band, Solver::Qhull, facets,
+                        attempt == 0 ? HullStatus::Full : HullStatus::Retried);
   }
   // qhull could not build the hull (nearly flat input): treat the thinnest direction as missing.
-  return finish(-affine.thin_offset, w, 0, HullStatus::Failed);
-}
-
-QualityResult quality(const Grasp& grasp, double mu, const WrenchOptions& options) {
-  return evaluate(wrench_points(grasp, mu, options), Method::Auto, Want::Signed);
+  return snap_quality(-affine.thin_offset, band, Solver::Qhull, 0, HullStatus::Failed);
 }
 
 }  // namespace fgrasp
