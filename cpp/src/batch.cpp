@@ -1,7 +1,6 @@
 #include "fgrasp/batch.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <exception>
 #include <sstream>
 #include <stdexcept>
@@ -10,9 +9,7 @@
 #include <omp.h>
 #endif
 
-#include "fgrasp/cone.hpp"
 #include "fast_quality.hpp"
-#include "fgrasp/tolerance.hpp"
 
 namespace fgrasp {
 
@@ -26,18 +23,6 @@ Vec3 center_vec(const GraspBatchView& b, Index g) {
   const double* c = center_of(b, g);
   return c ? Vec3(c[0], c[1], c[2]) : Vec3::Zero();
 }
-
-// A norm in [1 / kMaxMagnitude, kMaxMagnitude], computed without overflow (see tolerance.hpp).
-bool norm_in_range(const Eigen::Map<const Vec3>& v) {
-  const double norm = v.stableNorm();
-  return norm >= 1.0 / kMaxMagnitude && norm <= kMaxMagnitude;
-}
-
-[[noreturn]] void fail_at(const char* arg, Index g, Index i, const char* what) {
-  std::ostringstream s;
-  s << arg << ": grasp " << g << ", contact " << i << " " << what;
-  throw std::invalid_argument(s.str());
-}
 }  // namespace
 
 void validate(const GraspBatchView& b, const std::vector<double>& mus,
@@ -49,37 +34,13 @@ void validate(const GraspBatchView& b, const std::vector<double>& mus,
     throw std::invalid_argument("contacts: a grasp needs at least one contact");
   const Index m = b.contacts_per_grasp;
   for (Index g = 0; g < b.count; ++g) {
-    if (!(b.shared_center && g > 0)) {
-      const double* z = center_of(b, g);
-      if (z && !(Eigen::Map<const Vec3>(z).cwiseAbs().maxCoeff() <= kMaxMagnitude)) {
-        std::ostringstream s;
-        s << "center: grasp " << g << " contains NaN or inf or is beyond the accepted magnitude 1e50";
-        throw std::invalid_argument(s.str());
-      }
-    }
+    const double* z = center_of(b, g);
+    if (!(b.shared_center && g > 0)) detail::validate_center(z, g);
     for (Index i = 0; i < m; ++i) {
-      const double* c = b.contacts + 3 * (g * m + i);
-      const double* n = b.normals + 3 * (g * m + i);
-      const Eigen::Map<const Vec3> cv(c);
-      if (!cv.allFinite()) fail_at("contacts", g, i, "contains NaN or inf");
-      if (cv.cwiseAbs().maxCoeff() > kMaxMagnitude)
-        fail_at("contacts", g, i, "is beyond the accepted magnitude 1e50");
-      const double* z = center_of(b, g);
-      if (z && (cv - Eigen::Map<const Vec3>(z)).cwiseAbs().maxCoeff() * options.torque_scale >
-                   kMaxMagnitude)
-        fail_at("contacts", g, i, "has a lever arm (c - center) * torque_scale beyond 1e50");
-      const Eigen::Map<const Vec3> nv(n);
-      if (!nv.allFinite()) fail_at("normals", g, i, "contains NaN or inf");
-      if (nv.stableNorm() == 0.0) fail_at("normals", g, i, "is a zero normal");
-      if (!norm_in_range(nv)) fail_at("normals", g, i, "has a norm outside [1e-50, 1e50]");
-      if (b.tangents) {
-        const Eigen::Map<const Vec3> t(b.tangents + 3 * (g * m + i));
-        if (!t.allFinite()) fail_at("tangents", g, i, "contains NaN or inf");
-        if (!norm_in_range(t)) fail_at("tangents", g, i, "has a norm outside [1e-50, 1e50]");
-        const Vec3 u = nv.normalized();
-        if (!((t - t.dot(u) * u).norm() > 1e-9 * t.norm()))
-          fail_at("tangents", g, i, "is zero or parallel to its normal");
-      }
+      const Index row = 3 * (g * m + i);
+      detail::validate_contact(b.contacts + row, b.normals + row,
+                               b.tangents ? b.tangents + row : nullptr, z, options.torque_scale,
+                               g, i);
     }
   }
 }

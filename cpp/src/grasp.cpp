@@ -4,7 +4,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "fgrasp/batch.hpp"
 #include "fgrasp/cone.hpp"
 #include "fgrasp/tolerance.hpp"
 
@@ -12,6 +11,18 @@ namespace fgrasp {
 
 namespace {
 [[noreturn]] void fail(const std::string& message) { throw std::invalid_argument(message); }
+
+[[noreturn]] void fail_at(const char* arg, Index g, Index i, const char* what) {
+  std::ostringstream s;
+  s << arg << ": grasp " << g << ", contact " << i << " " << what;
+  fail(s.str());
+}
+
+// A norm in [1 / kMaxMagnitude, kMaxMagnitude], computed without overflow (see tolerance.hpp).
+bool norm_in_range(const Eigen::Map<const Vec3>& v) {
+  const double norm = v.stableNorm();
+  return norm >= 1.0 / kMaxMagnitude && norm <= kMaxMagnitude;
+}
 }  // namespace
 
 void validate_mu(double mu) {
@@ -50,18 +61,48 @@ void validate(const Grasp& g) {
     s << "tangents: expected " << m << " rows (one per contact), got " << g.tangents->rows();
     fail(s.str());
   }
-  GraspBatchView one;
-  one.contacts = g.contacts.data();
-  one.normals = g.normals.data();
-  one.tangents = g.tangents ? g.tangents->data() : nullptr;
-  one.centers = g.center.data();
-  one.shared_center = true;
-  one.count = 1;
-  one.contacts_per_grasp = m;
-  validate(one, {}, WrenchOptions{});
+  // Grasp has no options: the lever arm is checked at the default torque scale.
+  const double* z = g.center.data();
+  detail::validate_center(z, 0);
+  for (Index i = 0; i < m; ++i)
+    detail::validate_contact(g.contacts.data() + 3 * i, g.normals.data() + 3 * i,
+                             g.tangents ? g.tangents->data() + 3 * i : nullptr, z,
+                             WrenchOptions{}.torque_scale, 0, i);
 }
 
 namespace detail {
+
+void validate_center(const double* center, Index g) {
+  if (center && !(Eigen::Map<const Vec3>(center).cwiseAbs().maxCoeff() <= kMaxMagnitude)) {
+    std::ostringstream s;
+    s << "center: grasp " << g << " contains NaN or inf or is beyond the accepted magnitude 1e50";
+    fail(s.str());
+  }
+}
+
+void validate_contact(const double* contact, const double* normal, const double* tangent,
+                      const double* center, double torque_scale, Index g, Index i) {
+  const Eigen::Map<const Vec3> cv(contact);
+  if (!cv.allFinite()) fail_at("contacts", g, i, "contains NaN or inf");
+  if (cv.cwiseAbs().maxCoeff() > kMaxMagnitude)
+    fail_at("contacts", g, i, "is beyond the accepted magnitude 1e50");
+  if (center &&
+      (cv - Eigen::Map<const Vec3>(center)).cwiseAbs().maxCoeff() * torque_scale > kMaxMagnitude)
+    fail_at("contacts", g, i, "has a lever arm (c - center) * torque_scale beyond 1e50");
+  const Eigen::Map<const Vec3> nv(normal);
+  if (!nv.allFinite()) fail_at("normals", g, i, "contains NaN or inf");
+  if (nv.stableNorm() == 0.0) fail_at("normals", g, i, "is a zero normal");
+  if (!norm_in_range(nv)) fail_at("normals", g, i, "has a norm outside [1e-50, 1e50]");
+  if (tangent) {
+    const Eigen::Map<const Vec3> t(tangent);
+    if (!t.allFinite()) fail_at("tangents", g, i, "contains NaN or inf");
+    if (!norm_in_range(t)) fail_at("tangents", g, i, "has a norm outside [1e-50, 1e50]");
+    const Vec3 u = nv.normalized();
+    if (!((t - t.dot(u) * u).norm() > 1e-9 * t.norm()))
+      fail_at("tangents", g, i, "is zero or parallel to its normal");
+  }
+}
+
 void fill_wrenches(const double* contacts, const double* normals, const double* tangents,
                    const Vec3& center, Index m, double mu, const WrenchOptions& options,
                    double* out) {

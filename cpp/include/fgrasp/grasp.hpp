@@ -34,6 +34,18 @@ void validate(const WrenchOptions& options);
 void validate_mu(double mu);
 
 namespace detail {
+/// Checks the centre of mass of grasp g (null: the origin, nothing to check).
+/// @throws std::invalid_argument "center: grasp g ..." if it is not finite or beyond kMaxMagnitude.
+void validate_center(const double* center, Index g);
+
+/// Checks contact i of grasp g, given as raw 3-vectors (tangent null: default_tangent; center
+/// null: the origin): finite values within kMaxMagnitude, a lever arm (c - center) * torque_scale
+/// within it, a non-zero normal and a tangent with norms in [1 / kMaxMagnitude, kMaxMagnitude],
+/// a tangent not parallel to its normal. The batch and the single-grasp checks both use it.
+/// @throws std::invalid_argument "<contacts|normals|tangents>: grasp g, contact i ..."
+void validate_contact(const double* contact, const double* normal, const double* tangent,
+                      const double* center, double torque_scale, Index g, Index i);
+
 /// Writes the wrenches of one grasp given as raw row-major arrays (m x 3 each; tangents may be
 /// null) into `out` ((m * edges) x 6, row-major). Inputs are assumed validated.
 void fill_wrenches(const double* contacts, const double* normals, const double* tangents,
