@@ -25,18 +25,23 @@ import fgrasp
 
 
 def scipy_loop(wrench_sets: list[np.ndarray]) -> np.ndarray:
-    return np.array([np.min(-ConvexHull(w, qhull_options="Qt").equations[:, -1]) for w in wrench_sets])
+    return np.array(
+        [np.min(-ConvexHull(w, qhull_options="Qt").equations[:, -1]) for w in wrench_sets]
+    )
 
 
 def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     p.add_argument("--grasps", type=int, default=1000)
     p.add_argument("--mu", type=float, default=0.6)
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--method", default="qhull", choices=["auto", "qhull", "fast"])
-    p.add_argument("--mix", default="random",
-                   choices=["random", "force-closed", "not-force-closed", "signed"])
+    p.add_argument(
+        "--mix", default="random", choices=["random", "force-closed", "not-force-closed", "signed"]
+    )
     p.add_argument("--want", default="signed", choices=["quality", "signed"])
     a = p.parse_args()
     signed = a.want == "signed" or a.mix == "signed"
@@ -57,11 +62,15 @@ def main() -> None:
     ours = fgrasp.quality(c, n, a.mu, signed=signed, method=a.method, threads=a.threads)
     t_ours = time.perf_counter() - t0
 
-    band = fgrasp.QUALITY_REL_TOL * np.array([max(1.0, np.linalg.norm(w, axis=1).max()) for w in wrench_sets])
+    band = fgrasp.QUALITY_REL_TOL * np.array(
+        [max(1.0, np.linalg.norm(w, axis=1).max()) for w in wrench_sets]
+    )
     ref = np.where(np.abs(ref) <= band, 0.0, ref)
     err = np.abs(ours - (ref if signed else np.maximum(ref, 0.0))).max()
-    print(f"machine {platform.processor() or platform.machine()}  cores {os.cpu_count()}  "
-          f"grasps {count} ({a.mix}, {'signed' if signed else 'quality'})  mu {a.mu}  seed {a.seed}")
+    print(
+        f"machine {platform.processor() or platform.machine()}  cores {os.cpu_count()}  "
+        f"grasps {count} ({a.mix}, {'signed' if signed else 'quality'})  mu {a.mu}  seed {a.seed}"
+    )
     print(f"scipy ConvexHull loop      {1e6 * t_scipy / count:9.2f} us/grasp")
     print(f"fgrasp.quality {a.method:6s} t={a.threads} {1e6 * t_ours / count:9.2f} us/grasp")
     print(f"speed-up {t_scipy / t_ours:.1f}x   max |Q^ - scipy| {err:.1e}")

@@ -55,8 +55,11 @@ def _grasps(name: str, run: int, contacts: int) -> np.ndarray:
 def _per_eval(surface, x: np.ndarray, mus: np.ndarray, threads, sample_steps: int) -> dict:
     """Seconds per evaluation of F_mu on the stencils of a few Alg. 1 iterates, per variant."""
     picks = np.linspace(0, len(mus) - 1, sample_steps).round().astype(int)
-    variants = {"qhull": dict(method="qhull"), "auto, alone": dict(method="auto"),
-                "auto, similar=7": dict(method="auto", similar=7)}
+    variants = {
+        "qhull": dict(method="qhull"),
+        "auto, alone": dict(method="auto"),
+        "auto, similar=7": dict(method="auto", similar=7),
+    }
     total = dict.fromkeys(variants, 0.0)
     count = 0
     for i in picks:
@@ -74,7 +77,9 @@ def _per_eval(surface, x: np.ndarray, mus: np.ndarray, threads, sample_steps: in
 
 
 def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     p.add_argument("--runs", type=int, default=10)
     p.add_argument("--N", type=int, default=50)
     p.add_argument("--M", type=int, default=40)
@@ -93,19 +98,37 @@ def main() -> None:
 
         with tempfile.TemporaryDirectory() as out:
             t0 = time.perf_counter()
-            reproduce(scale="paper", only=["fig10_algorithm1"], out=out, threads=a.threads, progress=False,
-                      overrides={"fig10_algorithm1": {"runs": a.runs, "N": a.N, "M": a.M,
-                                                      "plain_steps": a.plain_steps}})
+            reproduce(
+                scale="paper",
+                only=["fig10_algorithm1"],
+                out=out,
+                threads=a.threads,
+                progress=False,
+                overrides={
+                    "fig10_algorithm1": {
+                        "runs": a.runs,
+                        "N": a.N,
+                        "M": a.M,
+                        "plain_steps": a.plain_steps,
+                    }
+                },
+            )
             wall = time.perf_counter() - t0
             numbers = json.loads((Path(out) / "results.json").read_text())
         r = numbers["experiments"]["fig10_algorithm1"]["results"]
-        print(f"Fig. 10 end to end: {a.runs} runs per surface, N {a.N}, M {a.M}, baseline {a.plain_steps} steps: "
-              f"{evals / 1e6:.2f} M evaluations in {wall:.1f} s = {wall / 60:.2f} min "
-              f"({1e6 * wall / evals:.2f} us per evaluation, everything included)")
+        print(
+            f"Fig. 10 end to end: {a.runs} runs per surface, N {a.N}, M {a.M}, baseline "
+            f"{a.plain_steps} steps: "
+            f"{evals / 1e6:.2f} M evaluations in {wall:.1f} s = {wall / 60:.2f} min "
+            f"({1e6 * wall / evals:.2f} us per evaluation, everything included)"
+        )
         for name in SURFACE_NAMES:
             d = r[name]
-            print(f"  {name:7s} % stable at mu = 0.2, mean over runs: random {d['random']['mean']:.1f}  "
-                  f"plain {d['plain']['mean']:.1f}  Alg. 1 {d['alg1']['mean']:.1f}")
+            print(
+                f"  {name:7s} % stable at mu = 0.2, mean over runs: random "
+                f"{d['random']['mean']:.1f}  "
+                f"plain {d['plain']['mean']:.1f}  Alg. 1 {d['alg1']['mean']:.1f}"
+            )
     paper_evals = 2 * 10 * 120 * 7 * (50 * 40 + 200)
     mus = sy.friction_schedule(1.0, 0.2, a.N)
     per = []
@@ -113,12 +136,16 @@ def main() -> None:
         s = SURFACES[name]
         x = _grasps(name, 0, 10)
         _, traj = sy.algorithm1(s, x, N=a.N, M=a.M, threads=threads, return_trajectory=True)
-        per.append(_per_eval(s, traj[:-1:max(a.M, 1)][: a.N], mus, threads, a.sample_steps))
+        per.append(_per_eval(s, traj[: -1 : max(a.M, 1)][: a.N], mus, threads, a.sample_steps))
     for variant in per[0]:
         cost = float(np.mean([d[variant] for d in per]))
-        print(f"per evaluation on Alg. 1 stencils, {variant:16s} {1e6 * cost:8.2f} us -> paper-scale Fig. 10 "
-              f"({paper_evals / 1e6:.1f} M evaluations): {cost * paper_evals:8.0f} s = {cost * paper_evals / 60:.1f} "
-              f"min (extrapolated)")
+        print(
+            f"per evaluation on Alg. 1 stencils, {variant:16s} {1e6 * cost:8.2f} us -> paper-scale "
+            f"Fig. 10 "
+            f"({paper_evals / 1e6:.1f} M evaluations): {cost * paper_evals:8.0f} s = "
+            f"{cost * paper_evals / 60:.1f} "
+            f"min (extrapolated)"
+        )
 
 
 if __name__ == "__main__":

@@ -47,5 +47,6 @@ def progress_bar(
         from tqdm.auto import tqdm
     except ImportError:
         return _Silent(iterable)
-    return tqdm(iterable, desc=desc, total=total, disable=None, leave=False, dynamic_ncols=True,
-                unit=unit)
+    return tqdm(
+        iterable, desc=desc, total=total, disable=None, leave=False, dynamic_ncols=True, unit=unit
+    )

@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import math
 import operator
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -299,7 +300,9 @@ def simplex_points(x: npt.ArrayLike, name: str = "x") -> np.ndarray:
         raise ValueError(f"{name}: expected finite values, got NaN or inf")
     if np.any(arr < -SIMPLEX_TOL):
         i = int(np.argmin(arr.min(axis=1)))
-        raise ValueError(f"{name}: row {i} = {arr[i]} lies outside the simplex (negative coordinate)")
+        raise ValueError(
+            f"{name}: row {i} = {arr[i]} lies outside the simplex (negative coordinate)"
+        )
     dev = np.abs(arr.sum(axis=1) - 1.0)
     if np.any(dev > SIMPLEX_TOL):
         i = int(np.argmax(dev))

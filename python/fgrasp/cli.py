@@ -10,22 +10,43 @@ from fgrasp.experiments import EXPERIMENTS
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="fgrasp", description="Grasp quality under uncertain friction.")
+    parser = argparse.ArgumentParser(
+        prog="fgrasp", description="Grasp quality under uncertain friction."
+    )
     sub = parser.add_subparsers(dest="command", required=True)
-    rep = sub.add_parser("reproduce", help="run the paper's experiments and write a report",
-                         description="Run the experiments of Hang, Pokorny, Kragic (IROS 2013); results are "
-                                     "cached in OUT/cache, so an interrupted run resumes where it stopped.")
-    rep.add_argument("--scale", choices=["quick", "paper"], default="quick",
-                     help="quick: about a minute, every figure; paper: the paper's sample sizes")
+    rep = sub.add_parser(
+        "reproduce",
+        help="run the paper's experiments and write a report",
+        description="Run the experiments of Hang, Pokorny, Kragic (IROS 2013); results are "
+        "cached in OUT/cache, so an interrupted run resumes where it stopped.",
+    )
+    rep.add_argument(
+        "--scale",
+        choices=["quick", "paper"],
+        default="quick",
+        help="quick: about a minute, every figure; paper: the paper's sample sizes",
+    )
     rep.add_argument("--out", default="fgrasp-out", help="output directory (default: fgrasp-out)")
-    rep.add_argument("--only", nargs="+", metavar="NAME", choices=[e.name for e in EXPERIMENTS],
-                     help="run only these experiments (and what they need): " +
-                          ", ".join(e.name for e in EXPERIMENTS))
+    rep.add_argument(
+        "--only",
+        nargs="+",
+        metavar="NAME",
+        choices=[e.name for e in EXPERIMENTS],
+        help="run only these experiments (and what they need): "
+        + ", ".join(e.name for e in EXPERIMENTS),
+    )
     rep.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
-    rep.add_argument("--threads", type=int, default=None, help="OpenMP threads (default: all cores)")
-    rep.add_argument("--set", action="append", default=[], metavar="NAME.KEY=VALUE",
-                     help="override one experiment parameter (a JSON value), e.g. "
-                          "--set fig3_sensitivity.count=50000; repeatable")
+    rep.add_argument(
+        "--threads", type=int, default=None, help="OpenMP threads (default: all cores)"
+    )
+    rep.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME.KEY=VALUE",
+        help="override one experiment parameter (a JSON value), e.g. "
+        "--set fig3_sensitivity.count=50000; repeatable",
+    )
     sub.add_parser("experiments", help="list the experiments")
     args = parser.parse_args(argv)
 
@@ -48,13 +69,21 @@ def main(argv: list[str] | None = None) -> int:
     if args.threads is not None and args.threads < 1:
         parser.error("--threads: expected an integer >= 1")
     try:
-        report = reproduce(scale=args.scale, out=args.out, only=args.only, seed=args.seed,
-                           threads=args.threads, overrides=overrides)
+        report = reproduce(
+            scale=args.scale,
+            out=args.out,
+            only=args.only,
+            seed=args.seed,
+            threads=args.threads,
+            overrides=overrides,
+        )
     except ValueError as e:
         parser.error(str(e))
     except KeyboardInterrupt:
-        print("\nfgrasp reproduce: interrupted; finished steps are cached, run again to resume",
-              file=sys.stderr)
+        print(
+            "\nfgrasp reproduce: interrupted; finished steps are cached, run again to resume",
+            file=sys.stderr,
+        )
         return 130
     print(f"fgrasp reproduce: wrote {report} and {report.parent / 'results.json'}")
     return 0

@@ -60,7 +60,7 @@ class ContactSurface(Protocol):
         ...
 
     def canonical(self, x) -> np.ndarray:
-        """The canonical coordinates of the same contacts (e.g. ``theta`` wrapped into [0, 2 pi))."""
+        """The canonical coordinates of the same contacts (``theta`` wrapped into [0, 2 pi))."""
         ...
 
     def constrain(self, x, direction) -> np.ndarray:
@@ -75,6 +75,9 @@ class ContactSurface(Protocol):
 def check_surface(surface, name: str = "surface") -> ContactSurface:
     """``surface`` if it implements the contact-surface protocol, else ValueError naming it."""
     if not isinstance(surface, ContactSurface):
-        raise v.fail(name, "a contact surface (fgrasp.surfaces.Surface or fgrasp.Mesh)",
-                     type(surface).__name__)
+        raise v.fail(
+            name,
+            "a contact surface (fgrasp.surfaces.Surface or fgrasp.Mesh)",
+            type(surface).__name__,
+        )
     return surface

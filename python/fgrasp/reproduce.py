@@ -11,8 +11,16 @@ from pathlib import Path
 import numpy as np
 
 from fgrasp.experiments import EXPERIMENTS, by_name
-from fgrasp.experiments.base import (SCALES, Context, Experiment, Result, atomic_write_text,
-                                     cache_key, load_result, save_result)
+from fgrasp.experiments.base import (
+    SCALES,
+    Context,
+    Experiment,
+    Result,
+    atomic_write_text,
+    cache_key,
+    load_result,
+    save_result,
+)
 
 __all__ = ["reproduce"]
 
@@ -47,9 +55,16 @@ def _jsonable(x):
     return x
 
 
-def reproduce(*, scale: str = "quick", out: str | os.PathLike = "fgrasp-out",
-              only: list[str] | None = None, seed: int = 0, threads: int | None = None,
-              overrides: dict[str, dict] | None = None, progress: bool = True) -> Path:
+def reproduce(
+    *,
+    scale: str = "quick",
+    out: str | os.PathLike = "fgrasp-out",
+    only: list[str] | None = None,
+    seed: int = 0,
+    threads: int | None = None,
+    overrides: dict[str, dict] | None = None,
+    progress: bool = True,
+) -> Path:
     """Run the experiments, reusing cached results, and write ``out/report.md`` and
     ``out/results.json``. Returns the report's path.
 
@@ -85,8 +100,10 @@ def reproduce(*, scale: str = "quick", out: str | os.PathLike = "fgrasp-out",
             raise ValueError(f"overrides: unknown experiment {name!r}")
         unknown = set(values) - set(params[name])
         if unknown:
-            raise ValueError(f"overrides: {name} has no parameter {sorted(unknown)[0]!r}; "
-                             f"it has {', '.join(params[name])}")
+            raise ValueError(
+                f"overrides: {name} has no parameter {sorted(unknown)[0]!r}; "
+                f"it has {', '.join(params[name])}"
+            )
         params[name] = {**params[name], **values}
     timings: dict[str, float] = {}
     ctx_holder: list[Context] = []
@@ -114,24 +131,31 @@ def reproduce(*, scale: str = "quick", out: str | os.PathLike = "fgrasp-out",
     for exp in plan:
         result = resolve(exp.name)
         body = exp.report(params[exp.name], result, ctx)
-        took = f" (computed in {timings[exp.name]:.1f} s)" if exp.name in timings else " (from the cache)"
+        took = (
+            f" (computed in {timings[exp.name]:.1f} s)"
+            if exp.name in timings
+            else " (from the cache)"
+        )
         sections.append(f"## {exp.title}\n\n*Experiment `{exp.name}`{took}.*\n\n{body}\n")
 
     header = (
         "# fgrasp reproduction report\n\n"
-        "\"Friction Coefficients and Grasp Synthesis\" (Hang, Pokorny, Kragic, IROS 2013), "
+        '"Friction Coefficients and Grasp Synthesis" (Hang, Pokorny, Kragic, IROS 2013), '
         f"reproduced with fgrasp at scale `{scale}`, seed {seed}. Every number here was measured "
         "by this run; the paper's values stand beside ours, and where they differ the text says "
         "why. Nothing is tuned to match.\n\n"
-        f"Machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}; "
+        f"Machine: {platform.machine()}, {os.cpu_count()} cores, Python "
+        f"{platform.python_version()}; "
         f"threads: {threads or 'all'}.\n"
     )
     atomic_write_text(out / "report.md", header + "\n" + "\n".join(sections))
     doc = {
         "scale": scale,
         "seed": seed,
-        "experiments": {e.name: {"params": params[e.name], "results": _jsonable(results[e.name].numbers)}
-                        for e in plan},
+        "experiments": {
+            e.name: {"params": params[e.name], "results": _jsonable(results[e.name].numbers)}
+            for e in plan
+        },
     }
     atomic_write_text(out / "results.json", json.dumps(doc, indent=1))
     return out / "report.md"

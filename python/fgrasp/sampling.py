@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from fgrasp import _core
 from fgrasp import _validate as v
 

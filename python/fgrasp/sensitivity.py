@@ -65,7 +65,9 @@ def _per_grasp(g: v.GraspBatch, mus, want: str, options: QualityOptions, threads
     """Q, Q^ or force closure of grasp i at mus[i], one core call."""
     if len(mus) == 0:
         return np.zeros(0)
-    return evaluate(g, np.asarray(mus, dtype=float), want, options, threads, mu_per_grasp=True)[:, 0]
+    return evaluate(g, np.asarray(mus, dtype=float), want, options, threads, mu_per_grasp=True)[
+        :, 0
+    ]
 
 
 def _first_index(
@@ -337,7 +339,9 @@ def min_friction(
         active = np.flatnonzero((hi - lo > tol) & (mid > lo) & (mid < hi))
         if len(active) == 0:
             break
-        closed = _per_grasp(g.subset(idx[active]), mid[active], "force_closure", options, threads) > 0
+        closed = (
+            _per_grasp(g.subset(idx[active]), mid[active], "force_closure", options, threads) > 0
+        )
         hi[active] = np.where(closed, mid[active], hi[active])
         lo[active] = np.where(closed, lo[active], mid[active])
     out[idx] = hi

@@ -9,12 +9,18 @@ from conftest import random_grasps
 
 def band(c, n, mu, **kw):
     """The tolerance band of each grasp: QUALITY_REL_TOL * max(1, max |w_ij|)."""
-    return np.array([fgrasp.QUALITY_REL_TOL * max(1.0, np.linalg.norm(
-        fgrasp.wrenches(c[i], n[i], mu, **kw), axis=1).max()) for i in range(len(c))])
+    return np.array(
+        [
+            fgrasp.QUALITY_REL_TOL
+            * max(1.0, np.linalg.norm(fgrasp.wrenches(c[i], n[i], mu, **kw), axis=1).max())
+            for i in range(len(c))
+        ]
+    )
 
 
-@pytest.mark.parametrize("contacts, edges, count", [(3, 8, 600), (4, 4, 500), (3, 16, 100),
-                                                    (5, 6, 200), (2, 8, 100)])
+@pytest.mark.parametrize(
+    "contacts, edges, count", [(3, 8, 600), (4, 4, 500), (3, 16, 100), (5, 6, 200), (2, 8, 100)]
+)
 def test_fast_agrees_with_qhull(rng, contacts, edges, count):
     c, n = random_grasps(rng, count, contacts)
     center = rng.normal(scale=0.2, size=(count, 3))

@@ -1,8 +1,9 @@
-"""fgrasp.quality and fgrasp.wrenches against an independent hull, invariances, degenerate and bad input."""
+"""fgrasp.quality and fgrasp.wrenches against an independent hull: invariances, degenerate and
+bad input."""
 
 import numpy as np
 import pytest
-from scipy.spatial import ConvexHull, QhullError
+from scipy.spatial import ConvexHull
 from scipy.spatial.transform import Rotation
 
 import fgrasp
@@ -58,7 +59,9 @@ def test_given_tangents_set_the_first_edge(rng):
     w = fgrasp.wrenches(c[0], n[0], 0.4, tangents=t)
     first = (w[::8, :3] - n[0]) / 0.4
     proj = t - np.sum(t * n[0], axis=1, keepdims=True) * n[0]
-    np.testing.assert_allclose(first, proj / np.linalg.norm(proj, axis=1, keepdims=True), atol=1e-13)
+    np.testing.assert_allclose(
+        first, proj / np.linalg.norm(proj, axis=1, keepdims=True), atol=1e-13
+    )
 
 
 def test_rigid_motion_invariance(rng):
@@ -68,7 +71,9 @@ def test_rigid_motion_invariance(rng):
     R = Rotation.from_rotvec([0.4, -1.2, 0.7]).as_matrix()
     s = np.array([1.0, -2.0, 0.5])
     q0 = fgrasp.quality(c, n, 0.7, tangents=t, center=z, signed=True)
-    q1 = fgrasp.quality(c @ R.T + s, n @ R.T, 0.7, tangents=t @ R.T, center=z @ R.T + s, signed=True)
+    q1 = fgrasp.quality(
+        c @ R.T + s, n @ R.T, 0.7, tangents=t @ R.T, center=z @ R.T + s, signed=True
+    )
     np.testing.assert_allclose(q0, q1, atol=1e-12)
     assert np.array_equal(q0 > 0, q1 > 0)
 
@@ -94,8 +99,11 @@ def test_quality_is_non_decreasing_in_mu(rng):
 def test_center_is_a_translation(rng):
     c, n = random_grasps(rng, 50, 3)
     z = np.array([0.3, -0.4, 0.2])
-    np.testing.assert_allclose(fgrasp.quality(c, n, 0.6, center=z, signed=True),
-                               fgrasp.quality(c - z, n, 0.6, signed=True), atol=1e-12)
+    np.testing.assert_allclose(
+        fgrasp.quality(c, n, 0.6, center=z, signed=True),
+        fgrasp.quality(c - z, n, 0.6, signed=True),
+        atol=1e-12,
+    )
 
 
 def test_output_shapes_and_types(rng):
@@ -185,8 +193,11 @@ def test_degenerate_sets_have_defined_results(rng, capfd):
     ],
 )
 def test_bad_input_raises_value_error_naming_the_argument(kwargs, name):
-    args = dict(contacts=np.array([[0.0, 0, 1], [0, 1, 0], [1, 0, 0]]),
-                normals=np.array([[1.0, 0, 0]] * 3), mu=0.5)
+    args = dict(
+        contacts=np.array([[0.0, 0, 1], [0, 1, 0], [1, 0, 0]]),
+        normals=np.array([[1.0, 0, 0]] * 3),
+        mu=0.5,
+    )
     args.update(kwargs)
     with pytest.raises(ValueError, match=f"^{name}"):
         fgrasp.quality(**args)

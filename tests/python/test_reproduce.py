@@ -15,8 +15,9 @@ TINY = {
 
 
 def test_report_results_and_figures_are_written(tmp_path):
-    report = reproduce(out=tmp_path, only=["fig2_stability", "fig3_sensitivity"], overrides=TINY,
-                       progress=False)
+    report = reproduce(
+        out=tmp_path, only=["fig2_stability", "fig3_sensitivity"], overrides=TINY, progress=False
+    )
     text = report.read_text()
     assert "Fig. 2" in text and "29236" in text
     doc = json.loads((tmp_path / "results.json").read_text())
@@ -33,10 +34,16 @@ def test_cache_is_reused_and_invalidated_by_parameter_changes(tmp_path):
     only = ["fig2_stability"]
     reproduce(out=tmp_path, only=only, overrides=TINY, progress=False)
     first = (tmp_path / "results.json").read_text()
-    assert "(from the cache)" in reproduce(out=tmp_path, only=only, overrides=TINY, progress=False).read_text()
+    assert (
+        "(from the cache)"
+        in reproduce(out=tmp_path, only=only, overrides=TINY, progress=False).read_text()
+    )
     assert (tmp_path / "results.json").read_text() == first
     changed = {"fig2_stability": {**TINY["fig2_stability"], "per_set": 61}}
-    assert "computed in" in reproduce(out=tmp_path, only=only, overrides=changed, progress=False).read_text()
+    assert (
+        "computed in"
+        in reproduce(out=tmp_path, only=only, overrides=changed, progress=False).read_text()
+    )
 
 
 def test_an_interrupted_run_resumes_from_its_finished_steps(tmp_path, monkeypatch):
@@ -79,7 +86,9 @@ def test_bad_arguments_are_value_errors(tmp_path):
 
 
 def test_cli_lists_experiments_and_rejects_bad_options(tmp_path):
-    run = lambda *a: subprocess.run([sys.executable, "-m", "fgrasp", *a], capture_output=True, text=True)
+    def run(*a):
+        return subprocess.run([sys.executable, "-m", "fgrasp", *a], capture_output=True, text=True)
+
     listing = run("experiments")
     assert listing.returncode == 0 and "fig2_stability" in listing.stdout
     bad = run("reproduce", "--out", str(tmp_path), "--set", "fig2_stability.colour=1")
@@ -94,7 +103,9 @@ def test_fig10_chains_resume_and_give_the_uninterrupted_result(tmp_path, monkeyp
     from fgrasp import synthesis as sy
 
     tiny = {"fig10_algorithm1": {"runs": 2, "contacts": 6, "N": 6, "M": 2, "plain_steps": 4}}
-    fresh = reproduce(out=tmp_path / "fresh", only=["fig10_algorithm1"], overrides=tiny, progress=False)
+    fresh = reproduce(
+        out=tmp_path / "fresh", only=["fig10_algorithm1"], overrides=tiny, progress=False
+    )
     real, calls = sy.algorithm1, {"n": 0}
 
     def interrupted(*a, **k):
@@ -115,7 +126,12 @@ def test_fig10_chains_resume_and_give_the_uninterrupted_result(tmp_path, monkeyp
         return real(*a, **k)
 
     monkeypatch.setattr(sy, "algorithm1", counting)
-    resumed = reproduce(out=tmp_path / "run", only=["fig10_algorithm1"], overrides=tiny, progress=False)
+    resumed = reproduce(
+        out=tmp_path / "run", only=["fig10_algorithm1"], overrides=tiny, progress=False
+    )
     assert counted["n"] == 4 - cached
     numbers = [json.loads((r.parent / "results.json").read_text()) for r in (fresh, resumed)]
-    assert numbers[0]["experiments"]["fig10_algorithm1"] == numbers[1]["experiments"]["fig10_algorithm1"]
+    assert (
+        numbers[0]["experiments"]["fig10_algorithm1"]
+        == numbers[1]["experiments"]["fig10_algorithm1"]
+    )

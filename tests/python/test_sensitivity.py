@@ -1,4 +1,5 @@
-"""Sensitivity (Definition 3.1), Phi and the minimum friction; the fast path against the literal one."""
+"""Sensitivity (Definition 3.1), Phi and the minimum friction; the fast path against the
+literal one."""
 
 import numpy as np
 import pytest
@@ -36,7 +37,9 @@ def test_literal_path_follows_the_definition_by_hand(rng):
         q = np.array([fgrasp.quality(ci, ni, xi) for xi in x])
         m = next(i for i in range(20) if q[i] != 0)
         k = [(q[i + 1] - q[i]) / 0.04 for i in range(m, 20)]
-        assert fgrasp.sensitivity(ci, ni, algorithm="literal") == pytest.approx(np.mean(k), rel=1e-12)
+        assert fgrasp.sensitivity(ci, ni, algorithm="literal") == pytest.approx(
+            np.mean(k), rel=1e-12
+        )
 
 
 def test_sensitivity_is_zero_without_a_force_closed_grid_value():
@@ -76,8 +79,15 @@ def test_min_friction_brackets_the_force_closure_threshold(rng):
     finite = np.isfinite(mu) & (mu > 0)
     assert finite.sum() > 100
     assert np.all(fgrasp.force_closure(c[finite], n[finite], 0)[...] == False)  # noqa: E712
-    closed_at = np.array([fgrasp.force_closure(ci, ni, m) for ci, ni, m in zip(c[finite], n[finite], mu[finite])])
-    below = np.array([fgrasp.force_closure(ci, ni, m - 1e-6) for ci, ni, m in zip(c[finite], n[finite], mu[finite])])
+    closed_at = np.array(
+        [fgrasp.force_closure(ci, ni, m) for ci, ni, m in zip(c[finite], n[finite], mu[finite])]
+    )
+    below = np.array(
+        [
+            fgrasp.force_closure(ci, ni, m - 1e-6)
+            for ci, ni, m in zip(c[finite], n[finite], mu[finite])
+        ]
+    )
     assert closed_at.all() and not below.any()
     assert not fgrasp.force_closure(c[np.isinf(mu)], n[np.isinf(mu)], 3.0).any()
 
@@ -121,10 +131,13 @@ def test_sample_generic_is_seeded_thread_independent_and_uniform():
     assert r.max() <= 2.0
     # Uniform in the ball of radius 2: P(|c| <= r) = (r/2)^3; area-uniform normals: z ~ U[-1, 1].
     from scipy import stats
+
     assert stats.kstest((r / 2) ** 3, "uniform").pvalue > 1e-3
     assert stats.kstest((n1[..., 2].ravel() + 1) / 2, "uniform").pvalue > 1e-3
     _, na = fgrasp.sample_generic(20000, normals="angles", seed=5)
-    assert stats.kstest(np.arccos(np.clip(na[..., 2].ravel(), -1, 1)) / np.pi, "uniform").pvalue > 1e-3
+    assert (
+        stats.kstest(np.arccos(np.clip(na[..., 2].ravel(), -1, 1)) / np.pi, "uniform").pvalue > 1e-3
+    )
     with pytest.raises(ValueError, match="^normals"):
         fgrasp.sample_generic(3, normals="gaussian")
     with pytest.raises(ValueError, match="^count"):

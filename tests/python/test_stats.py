@@ -96,7 +96,9 @@ def test_simplex_map_round_trip():
     np.testing.assert_allclose(q2, q, atol=1e-14)
     np.testing.assert_allclose(s2, s, atol=1e-14)
     y = rng.dirichlet([1, 1, 1], 50)
-    np.testing.assert_allclose(stats.to_simplex(*stats.from_simplex(y, e1, e2), e1, e2), y, atol=1e-14)
+    np.testing.assert_allclose(
+        stats.to_simplex(*stats.from_simplex(y, e1, e2), e1, e2), y, atol=1e-14
+    )
 
 
 # ----------------------------------------------------------------------------- fitting
@@ -277,12 +279,16 @@ def test_region_probability_against_dblquad():
 def test_region_probability_limits():
     e1, e2 = paper.PAPER_E1, paper.PAPER_E2
     for alpha in (ALPHA, (0.4, 0.6, 0.8)):
-        assert stats.region_probability(alpha, e1, e2, -np.inf, np.inf) == pytest.approx(1.0, abs=1e-9)
+        assert stats.region_probability(alpha, e1, e2, -np.inf, np.inf) == pytest.approx(
+            1.0, abs=1e-9
+        )
         assert stats.region_probability(alpha, e1, e2, 0.0, 10.0) == pytest.approx(1.0, abs=1e-9)
         assert stats.region_probability(alpha, e1, e2, 1.0, 10.0) == 0.0
         assert stats.region_probability(alpha, e1, e2, 0.0, -0.1) == 0.0
     # Monotone: larger q_min or smaller s_max give less.
-    p = stats.region_probability(ALPHA, e1, e2, np.linspace(0, 0.3, 7)[:, None], np.linspace(0.05, 1.0, 6))
+    p = stats.region_probability(
+        ALPHA, e1, e2, np.linspace(0, 0.3, 7)[:, None], np.linspace(0.05, 1.0, 6)
+    )
     assert np.all(np.diff(p, axis=0) <= 1e-12) and np.all(np.diff(p, axis=1) >= -1e-12)
     assert isinstance(stats.region_probability(ALPHA, e1, e2, 0.02, 0.2), float)
 
@@ -300,7 +306,8 @@ def test_table_one():
     fitted, observed = stats.table_one(paper.PAPER_ALPHA, paper.PAPER_E1, paper.PAPER_E2, q, s)
     assert fitted.shape == observed.shape == paper.PAPER_TABLE_ONE.shape == (4, 3)
     assert fitted[1, 2] == pytest.approx(
-        stats.region_probability(paper.PAPER_ALPHA, paper.PAPER_E1, paper.PAPER_E2, 0.05, 0.6), abs=0
+        stats.region_probability(paper.PAPER_ALPHA, paper.PAPER_E1, paper.PAPER_E2, 0.05, 0.6),
+        abs=0,
     )
     assert observed[2, 1] == stats.observed_frequency(q, s, 0.10, 0.4)
 
@@ -337,7 +344,10 @@ BAD_CALLS = [
     ("boundary", lambda: stats.fit_dirichlet(GOOD_X, boundary="ignore")),
     ("eps", lambda: stats.fit_dirichlet(GOOD_X, eps=0.5)),
     ("eps", lambda: stats.fit_dirichlet(GOOD_X, eps=1e-20)),
-    ("x", lambda: stats.fit_dirichlet(np.array([[0.0, 0.5, 0.5], [0.5, 0.5, 0.0]]), boundary="drop")),
+    (
+        "x",
+        lambda: stats.fit_dirichlet(np.array([[0.0, 0.5, 0.5], [0.5, 0.5, 0.0]]), boundary="drop"),
+    ),
     ("alpha", lambda: stats.dirichlet_covariance([1.0, -2.0], 10)),
     ("n", lambda: stats.dirichlet_covariance([1.0, 2.0], 0)),
     ("alpha", lambda: stats.chi2_test(GOOD_X, [1.0, 2.0])),
@@ -353,14 +363,19 @@ BAD_CALLS = [
     ("e1", lambda: stats.region_probability([1.0, 2.0, 3.0], [np.inf, 0.0], E2, 0.1, 0.2)),
     ("q_min", lambda: stats.region_probability([1.0, 2.0, 3.0], E1, E2, np.nan, 0.2)),
     ("s_max", lambda: stats.region_probability([1.0, 2.0, 3.0], E1, E2, 0.1, [])),
-    ("q_min, s_max", lambda: stats.region_probability([1.0, 2.0, 3.0], E1, E2, [0.1, 0.2], [0.1, 0.2, 0.3])),
+    (
+        "q_min, s_max",
+        lambda: stats.region_probability([1.0, 2.0, 3.0], E1, E2, [0.1, 0.2], [0.1, 0.2, 0.3]),
+    ),
     ("q", lambda: stats.observed_frequency([], [], 0.1, 0.2)),
     ("s_max", lambda: stats.observed_frequency([1.0], [1.0], 0.1, np.nan)),
     ("q_mins", lambda: stats.table_one([1.0, 2.0, 3.0], E1, E2, [0.1], [0.1], q_mins=[[0.1]])),
 ]
 
 
-@pytest.mark.parametrize("name, call", BAD_CALLS, ids=[f"{i}-{n}" for i, (n, _) in enumerate(BAD_CALLS)])
+@pytest.mark.parametrize(
+    "name, call", BAD_CALLS, ids=[f"{i}-{n}" for i, (n, _) in enumerate(BAD_CALLS)]
+)
 def test_bad_input_raises_value_error_naming_argument(name, call):
     with pytest.raises(ValueError) as info:
         call()

@@ -226,7 +226,14 @@ def test_sample_is_stratified():
     # each holding exactly 10 samples.
     s = SURFACES["bottle"]
     uv, _, _ = s.sample(100, seed=3)
-    cdf = np.concatenate([[0.0], np.cumsum(_cell_probabilities(s, np.linspace(0, 1, 2001), np.array([0, 2 * np.pi]))[:, 0])])
+    cdf = np.concatenate(
+        [
+            [0.0],
+            np.cumsum(
+                _cell_probabilities(s, np.linspace(0, 1, 2001), np.array([0, 2 * np.pi]))[:, 0]
+            ),
+        ]
+    )
     band = np.floor(np.interp(uv[:, 0], np.linspace(0, 1, 2001), cdf) * 10 + 1e-9).astype(int)
     np.testing.assert_array_equal(np.bincount(np.clip(band, 0, 9), minlength=10), 10)
 
@@ -285,9 +292,15 @@ def test_triple_grasps_gathers_rows():
         (lambda: Surface(lambda u, t: 0.3, float("nan"), 0.5), "^a: expected a finite number"),
         (lambda: Surface(lambda u, t: 0.3, -0.5, "top"), "^b: expected a finite number"),
         (lambda: Surface(lambda u, t: np.cos(t), -0.5, 0.5), "^f: expected finite values > 0"),
-        (lambda: Surface(lambda u, t: np.ones(3), -0.5, 0.5), r"^f\(u, theta\): expected an array broadcastable"),
+        (
+            lambda: Surface(lambda u, t: np.ones(3), -0.5, 0.5),
+            r"^f\(u, theta\): expected an array broadcastable",
+        ),
         (lambda: Surface(lambda u, t: 0.3, -0.5, 0.5, f_u=1.0), "^f_u: expected a callable"),
-        (lambda: Surface(lambda u, t: 0.3, -0.5, 0.5, fd_step=0.0), "^fd_step: expected a finite number > 0"),
+        (
+            lambda: Surface(lambda u, t: 0.3, -0.5, 0.5, fd_step=0.0),
+            "^fd_step: expected a finite number > 0",
+        ),
         (lambda: SURFACES["jar"].point(np.zeros((4, 3))), r"^uv: expected shape \(\.\.\., 2\)"),
         (lambda: SURFACES["jar"].normal([np.nan, 0.0]), "^uv: expected finite values"),
         (lambda: SURFACES["jar"].sample(0), "^count: expected an integer >= 1"),
@@ -295,12 +308,30 @@ def test_triple_grasps_gathers_rows():
         (lambda: SURFACES["jar"].sample(10, grid=0), "^grid: expected an integer >= 1"),
         (lambda: all_triples(-1), "^l: expected an integer >= 0"),
         (lambda: all_triples(4.0), "^l: expected an integer"),
-        (lambda: triple_grasps(np.zeros((5, 2)), np.zeros((5, 3)), None, all_triples(5)), "^points"),
-        (lambda: triple_grasps(np.zeros((5, 3)), np.zeros((4, 3)), None, all_triples(5)), "^normals"),
-        (lambda: triple_grasps(np.zeros((5, 3)), np.zeros((5, 3)), np.zeros(3), all_triples(5)), "^tangents"),
-        (lambda: triple_grasps(np.zeros((5, 3)), np.zeros((5, 3)), None, all_triples(6)), "^triples"),
-        (lambda: triple_grasps(np.zeros((5, 3)), np.zeros((5, 3)), None, np.zeros((2, 4), int)), "^triples"),
-        (lambda: triple_grasps(np.zeros((5, 3)), np.zeros((5, 3)), None, np.zeros((2, 3))), "^triples"),
+        (
+            lambda: triple_grasps(np.zeros((5, 2)), np.zeros((5, 3)), None, all_triples(5)),
+            "^points",
+        ),
+        (
+            lambda: triple_grasps(np.zeros((5, 3)), np.zeros((4, 3)), None, all_triples(5)),
+            "^normals",
+        ),
+        (
+            lambda: triple_grasps(np.zeros((5, 3)), np.zeros((5, 3)), np.zeros(3), all_triples(5)),
+            "^tangents",
+        ),
+        (
+            lambda: triple_grasps(np.zeros((5, 3)), np.zeros((5, 3)), None, all_triples(6)),
+            "^triples",
+        ),
+        (
+            lambda: triple_grasps(np.zeros((5, 3)), np.zeros((5, 3)), None, np.zeros((2, 4), int)),
+            "^triples",
+        ),
+        (
+            lambda: triple_grasps(np.zeros((5, 3)), np.zeros((5, 3)), None, np.zeros((2, 3))),
+            "^triples",
+        ),
     ],
 )
 def test_bad_input_raises_value_error_naming_the_argument(make, match):
@@ -380,12 +411,14 @@ def test_evaluate_triples_agrees_with_direct_quality_and_literal_sensitivity(tub
 
 
 def test_evaluate_triples_several_mus_without_sensitivity(tube_eval):
-    r = fs.evaluate_triples(SURFACES["twisted_tube"], 12, seed=3, mu=[0.2, 0.6, 1.0], with_sensitivity=False)
+    r = fs.evaluate_triples(
+        SURFACES["twisted_tube"], 12, seed=3, mu=[0.2, 0.6, 1.0], with_sensitivity=False
+    )
     assert r.q.shape == (220, 3) and r.s is None and r.mu == (0.2, 0.6, 1.0)
     np.testing.assert_array_equal(r.q[:, 1], tube_eval.q)
     assert np.all(np.diff(r.q, axis=1) >= -1e-12)  # nested cones: Q non-decreasing in mu
     with pytest.raises(ValueError, match="phi"):
-        r.phi
+        _ = r.phi
 
 
 def test_evaluate_triples_progress_sees_every_block():
@@ -402,8 +435,11 @@ def test_evaluate_triples_progress_sees_every_block():
 
 @pytest.mark.parametrize(
     "kw, match",
-    [(dict(count=2), "^count: expected an integer >= 3"), (dict(chunk=0), "^chunk: expected an integer >= 1"),
-     (dict(mu=[[0.6]]), "^mu: expected a float or a 1-D array")],
+    [
+        (dict(count=2), "^count: expected an integer >= 3"),
+        (dict(chunk=0), "^chunk: expected an integer >= 1"),
+        (dict(mu=[[0.6]]), "^mu: expected a float or a 1-D array"),
+    ],
 )
 def test_evaluate_triples_bad_input(kw, match):
     with pytest.raises(ValueError, match=match):
@@ -417,15 +453,17 @@ def test_fig1_pair_rule_on_hand_built_values():
 
     # Columns: Q_0.2, Q_0.6, Q_1, S.  Triple 0 is stable at 0.2; 1 and 2 beat it narrowly at 0.6
     # and 1 but are not stable at 0.2; 3 beats it by too much; 4 is below the median Q_0.6 (0.08).
-    v = np.array([
-        [0.010, 0.080, 0.140, 0.16],
-        [0.000, 0.084, 0.150, 0.20],
-        [0.000, 0.085, 0.145, 0.23],
-        [0.000, 0.120, 0.200, 0.30],
-        [0.005, 0.010, 0.020, 0.02],
-        [0.000, 0.020, 0.040, 0.05],
-        [0.000, 0.020, 0.050, 0.06],
-    ])
+    v = np.array(
+        [
+            [0.010, 0.080, 0.140, 0.16],
+            [0.000, 0.084, 0.150, 0.20],
+            [0.000, 0.085, 0.145, 0.23],
+            [0.000, 0.120, 0.200, 0.30],
+            [0.005, 0.010, 0.020, 0.02],
+            [0.000, 0.020, 0.040, 0.05],
+            [0.000, 0.020, 0.050, 0.06],
+        ]
+    )
     assert select_pair(*v.T) == (0, 2)  # the admissible rival with the largest S ratio
     v[0, 0] = 0.0  # nothing stable at 0.2 except triple 4
     assert select_pair(*v.T) is None

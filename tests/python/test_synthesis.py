@@ -38,8 +38,15 @@ def _brute_gradient(fn, x: np.ndarray, h: float, scheme: str = "forward") -> np.
 
 def _single_quality(surface, mu):
     def fn(x):  # (m, 2) -> float, one grasp through fgrasp.quality's single-grasp form
-        return fgrasp.quality(surface.point(x), surface.normal(x), mu, signed=True,
-                              center=surface.center_of_mass, tangents=surface.cone_tangent(x))
+        return fgrasp.quality(
+            surface.point(x),
+            surface.normal(x),
+            mu,
+            signed=True,
+            center=surface.center_of_mass,
+            tangents=surface.cone_tangent(x),
+        )
+
     return fn
 
 
@@ -48,14 +55,16 @@ def _single_quality(surface, mu):
 def test_fd_gradient_of_F_matches_brute_force(name, scheme):
     s = SURFACES[name]
     x = _triples(name, 6, seed=1)[:3].copy()
-    x[0, 0, 0] = 0.0          # at an end: one-sided difference
-    x[1, 1, 0] = 1.0 - 3e-5   # within h of the other end: a shorter one-sided spacing
+    x[0, 0, 0] = 0.0  # at an end: one-sided difference
+    x[1, 1, 0] = 1.0 - 3e-5  # within h of the other end: a shorter one-sided spacing
     x[2, 2, 1] = TWO_PI - 3e-5  # theta +- h straddles 2 pi
     x = s.wrap(x)
     value, grad = sy.fd_gradient(lambda y: sy.F_mu(s, y, 0.6), x, scheme=scheme)
     fn = _single_quality(s, 0.6)
     np.testing.assert_allclose(value, [fn(g) for g in x], rtol=0, atol=1e-13)
-    np.testing.assert_allclose(grad, _brute_gradient(fn, x, sy.FD_STEP, scheme), rtol=1e-7, atol=1e-8)
+    np.testing.assert_allclose(
+        grad, _brute_gradient(fn, x, sy.FD_STEP, scheme), rtol=1e-7, atol=1e-8
+    )
 
 
 def test_fd_gradient_of_H_matches_brute_force():
@@ -66,8 +75,16 @@ def test_fd_gradient_of_H_matches_brute_force():
     assert len(x) == 2
 
     def fn(y):
-        return fgrasp.phi(s.point(y), s.normal(y), 0.6, 0.2, 1.0, 20, center=s.center_of_mass,
-                          tangents=s.cone_tangent(y))
+        return fgrasp.phi(
+            s.point(y),
+            s.normal(y),
+            0.6,
+            0.2,
+            1.0,
+            20,
+            center=s.center_of_mass,
+            tangents=s.cone_tangent(y),
+        )
 
     value, grad = sy.fd_gradient(lambda y: sy.H(s, y), x)
     np.testing.assert_allclose(value, [fn(g) for g in x], rtol=1e-12)
@@ -114,24 +131,35 @@ def test_gradient_rule_never_lowers_a_smooth_objective(rng, start):
     # L = 4 (the u term), so delta = 0.2 < 2 / L: textbook monotone ascent, also when projected.
     x = np.stack([rng.random((6, 3)), TWO_PI * rng.random((6, 3))], axis=-1)
     # Central differences: the forward ones' O(h) bias overshoots the maximum by ~1e-11.
-    values = sy.gradient_ascent(_smooth, x, steps=60, delta=0.2, rule="gradient", return_values=True,
-                                scheme="central").values
+    values = sy.gradient_ascent(
+        _smooth, x, steps=60, delta=0.2, rule="gradient", return_values=True, scheme="central"
+    ).values
     assert np.all(np.diff(values, axis=0) >= -1e-12)
     np.testing.assert_allclose(values[-1], 3.0, atol=1e-6)  # converged to the maximum
 
 
 def test_normalized_rule_rises_until_within_a_step_of_the_maximum(rng):
-    # f(x + delta d) >= f(x) + delta |g| - L delta^2 / 2 with d = g / |g|: a rise while |g| > L delta / 2.
+    # f(x + delta d) >= f(x) + delta |g| - L delta^2 / 2 with d = g / |g|:
+    # a rise while |g| > L delta / 2.
     x = np.stack([rng.random((6, 3)), TWO_PI * rng.random((6, 3))], axis=-1)
     delta, L = 0.01, 4.0
-    r = sy.gradient_ascent(_smooth, x, steps=800, delta=delta, return_trajectory=True,
-                           return_values=True, scheme="central")
+    r = sy.gradient_ascent(
+        _smooth,
+        x,
+        steps=800,
+        delta=delta,
+        return_trajectory=True,
+        return_values=True,
+        scheme="central",
+    )
     traj, values = r.trajectory, r.values
     gnorm = np.linalg.norm(_smooth_grad(traj[:-1]).reshape(800, 6, -1), axis=-1)
     rise = np.diff(values, axis=0)
     assert np.all(rise[gnorm > L * delta / 2] > 0)
     steps = np.linalg.norm((traj[1:] - traj[:-1]).reshape(800, 6, -1), axis=-1)
-    assert np.all((np.abs(steps - delta) < 1e-9) | (steps < 1e-12) | (steps > 6))  # > 6: a 2 pi wrap
+    assert np.all(
+        (np.abs(steps - delta) < 1e-9) | (steps < 1e-12) | (steps > 6)
+    )  # > 6: a 2 pi wrap
     assert np.all(values[-1] > 3.0 - L * delta**2)
 
 
@@ -141,7 +169,12 @@ def test_theta_wraps_and_u_stays_in_its_domain():
     def objective(y):  # max at u = 1 (outside pull) for contact 0, u = 0 for contact 1, theta = 0.3
         seen.append(y.copy())
         u, t = y[..., 0], y[..., 1]
-        return -(u[:, 0] - 1.5) ** 2 - (u[:, 1] + 0.5) ** 2 + np.cos(t[:, 0] - 0.3) + np.cos(t[:, 1] - 0.3)
+        return (
+            -((u[:, 0] - 1.5) ** 2)
+            - (u[:, 1] + 0.5) ** 2
+            + np.cos(t[:, 0] - 0.3)
+            + np.cos(t[:, 1] - 0.3)
+        )
 
     x = np.array([[[0.9, 6.1], [0.1, 6.2]]])
     r = sy.gradient_ascent(objective, x, steps=100, delta=0.02, return_trajectory=True)
@@ -165,9 +198,12 @@ def test_F_on_the_box_never_leaves_u_domain():
 
 def test_plateaus_and_infinities():
     x = np.array([[[0.5, 1.0], [0.2, 2.0]]] * 2)
-    assert np.array_equal(sy.gradient_ascent(lambda y: np.zeros(len(y)), x, steps=3, delta=0.1).coords, x)
     assert np.array_equal(
-        sy.gradient_ascent(lambda y: np.full(len(y), np.inf), x, steps=3, delta=0.1).coords, x)
+        sy.gradient_ascent(lambda y: np.zeros(len(y)), x, steps=3, delta=0.1).coords, x
+    )
+    assert np.array_equal(
+        sy.gradient_ascent(lambda y: np.full(len(y), np.inf), x, steps=3, delta=0.1).coords, x
+    )
 
     def towards_inf(y):  # +inf just above u = 0.5 of contact 0, flat elsewhere
         return np.where(y[:, 0, 0] > 0.5, np.inf, 0.0)
@@ -232,8 +268,11 @@ def test_algorithm1_raises_the_stable_share_at_low_friction():
     x = _triples("bottle", 10, seed=7)[::3]
 
     def stable(y):
-        return np.mean(fgrasp.force_closure(s.point(y), s.normal(y), 0.2, center=s.center_of_mass,
-                                            tangents=s.cone_tangent(y)))
+        return np.mean(
+            fgrasp.force_closure(
+                s.point(y), s.normal(y), 0.2, center=s.center_of_mass, tangents=s.cone_tangent(y)
+            )
+        )
 
     before = stable(x)
     after = stable(sy.algorithm1(s, x, N=8, M=8, delta=0.05).coords)
@@ -254,7 +293,7 @@ def test_algorithm1_in_stages_is_one_run():
     assert np.array_equal(whole, staged)
     both = sy.algorithm1(s, np.concatenate([x, y]), N=6, M=3).coords
     assert np.array_equal(both[: len(x)], whole)
-    assert np.array_equal(both[len(x):], sy.algorithm1(s, y, N=6, M=3).coords)
+    assert np.array_equal(both[len(x) :], sy.algorithm1(s, y, N=6, M=3).coords)
     for bad in (range(0, 7), range(0, 6, 2), [0, 1], range(-1, 2)):
         with pytest.raises(ValueError, match="^levels"):
             sy.algorithm1(s, x, N=6, M=3, levels=bad)

@@ -17,7 +17,9 @@ EXPERIMENTS: tuple[Experiment, ...] = (
     GENERIC_STABILITY,
     GENERIC_SENSITIVITY,
     DIRICHLET_MODEL,
-    FIG5_SURFACES, SURFACE_STATISTICS, FIG1_TWISTED_TUBE,  # Sec. IV-C and Fig. 1; Fig. 6 runs before Fig. 1 needs it
+    FIG5_SURFACES,
+    SURFACE_STATISTICS,
+    FIG1_TWISTED_TUBE,  # Sec. IV-C and Fig. 1; Fig. 6 runs before Fig. 1 needs it
     *SYNTHESIS_EXPERIMENTS,  # Sec. IV-D and IV-E: Figs. 7-10
 )
 

@@ -13,9 +13,10 @@ import hashlib
 import json
 import os
 import tempfile
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterable
+from typing import Any
 
 import numpy as np
 
@@ -48,8 +49,8 @@ class Experiment:
     name: str
     title: str
     params: Callable[[str], dict]
-    run: Callable[[dict, "Context"], Result]
-    report: Callable[[dict, Result, "Context"], str]
+    run: Callable[[dict, Context], Result]
+    report: Callable[[dict, Result, Context], str]
     requires: tuple[str, ...] = ()
 
 
@@ -102,8 +103,15 @@ def load_result(path: Path) -> Result | None:
 class Context:
     """What an experiment sees of the run: where to write, seeds, threads, progress, caches."""
 
-    def __init__(self, out: Path, scale: str, seed: int, threads: int | None,
-                 resolve: Callable[[str], Result], progress: bool = True):
+    def __init__(
+        self,
+        out: Path,
+        scale: str,
+        seed: int,
+        threads: int | None,
+        resolve: Callable[[str], Result],
+        progress: bool = True,
+    ):
         self.out = Path(out)
         self.scale = scale
         self.seed = seed

@@ -56,12 +56,27 @@ def _run(p: dict, ctx: Context) -> Result:
         e1, e2 = stats.envelope_triangle(q, s)
         x = stats.to_simplex(q, s, e1, e2)
         alpha = stats.fit_dirichlet(x)
-        p_values = [stats.chi2_test(x, alpha, bins=tuple(p["bins"]), n_sim=p["n_sim"],
-                                    seed=ctx.subseed("chi2", law, k)).p_value for k in range(p["tests"])]
-        coarse = stats.chi2_test(x, alpha, bins=tuple(p["bins_coarse"]), n_sim=p["n_sim"],
-                                 seed=ctx.subseed("chi2-coarse", law))
-        boot = stats.chi2_test(x, alpha, bins=tuple(p["bins"]), n_sim=p["n_sim_refit"], refit=True,
-                               seed=ctx.subseed("chi2-refit", law))
+        p_values = [
+            stats.chi2_test(
+                x, alpha, bins=tuple(p["bins"]), n_sim=p["n_sim"], seed=ctx.subseed("chi2", law, k)
+            ).p_value
+            for k in range(p["tests"])
+        ]
+        coarse = stats.chi2_test(
+            x,
+            alpha,
+            bins=tuple(p["bins_coarse"]),
+            n_sim=p["n_sim"],
+            seed=ctx.subseed("chi2-coarse", law),
+        )
+        boot = stats.chi2_test(
+            x,
+            alpha,
+            bins=tuple(p["bins"]),
+            n_sim=p["n_sim_refit"],
+            refit=True,
+            seed=ctx.subseed("chi2-refit", law),
+        )
         fitted, observed = stats.table_one(alpha, e1, e2, q, s)
         paper_model, _ = stats.table_one(PAPER_ALPHA, PAPER_E1, PAPER_E2, q, s)
         # Can the paper's Table I be derived from its stated parameters under any labelling?
@@ -73,13 +88,18 @@ def _run(p: dict, ctx: Context) -> Result:
         se = np.sqrt(np.diag(stats.dirichlet_covariance(alpha, len(x))))
         numbers[law] = {
             "points": int(len(q)),
-            "e1": e1.tolist(), "e2": e2.tolist(),
-            "alpha": alpha.tolist(), "alpha_se": se.tolist(),
-            "chi2_statistic": float(boot.statistic), "chi2_dof": int(boot.dof),
-            "p_values": p_values, "p_mean": float(np.mean(p_values)),
+            "e1": e1.tolist(),
+            "e2": e2.tolist(),
+            "alpha": alpha.tolist(),
+            "alpha_se": se.tolist(),
+            "chi2_statistic": float(boot.statistic),
+            "chi2_dof": int(boot.dof),
+            "p_values": p_values,
+            "p_mean": float(np.mean(p_values)),
             "p_refit": float(boot.p_value),
             "p_coarse": float(coarse.p_value),
-            "table_fitted": fitted.tolist(), "table_observed": observed.tolist(),
+            "table_fitted": fitted.tolist(),
+            "table_observed": observed.tolist(),
             "table_paper_model": paper_model.tolist(),
             "paper_model_best_max_deviation": min(deviations),
         }
@@ -100,8 +120,11 @@ def _table(rows, cols, values, paper, paper_obs, observed) -> list[str]:
     head = "| Q_0.6 | " + " | ".join(f"S <= {c:g}" for c in cols) + " |"
     out = [head, "|---|" + "---|" * len(cols)]
     for i, r in enumerate(rows):
-        cells = [f"{values[i][j]:.4f} ({observed[i][j]:.4f}); paper {paper[i][j]:.4f} ({paper_obs[i][j]:.5g})"
-                 for j in range(len(cols))]
+        cells = [
+            f"{values[i][j]:.4f} ({observed[i][j]:.4f}); paper {paper[i][j]:.4f} "
+            f"({paper_obs[i][j]:.5g})"
+            for j in range(len(cols))
+        ]
         out.append(f"| >= {r:g} | " + " | ".join(cells) + " |")
     return out
 
@@ -135,29 +158,47 @@ def _report(p: dict, r: Result, ctx: Context) -> str:
             f"| p-value, bootstrap with refit ({p['n_sim_refit']} sets) | - | "
             f"{_p(x['p_refit'], p['n_sim_refit'])} |",
             "",
-            f"Our alpha differs from the paper's by ({', '.join(f'{v:+.1f}' for v in off)}) standard errors. "
-            "The triangle is set by the extreme points of the sample (its far edge by the single point "
-            "farthest along the bisector), so e1, e2 and with them alpha depend on the sample's tail and "
+            f"Our alpha differs from the paper's by ({', '.join(f'{v:+.1f}' for v in off)}) "
+            f"standard errors. "
+            "The triangle is set by the extreme points of the sample (its far edge by the single "
+            "point "
+            "farthest along the bisector), so e1, e2 and with them alpha depend on the sample's "
+            "tail and "
             "on the normal convention. Chi-square cells are equiprobable under the fit (a grid in "
-            "stick-breaking coordinates); the paper used Mathematica's test, whose binning it does not "
-            "give, and the p-value depends strongly on the binning and on the sample size (a p-value "
-            "at its floor 1/(n_sim + 1) means no simulated set was as far from the model as the data).",
+            "stick-breaking coordinates); the paper used Mathematica's test, whose binning it does "
+            "not "
+            "give, and the p-value depends strongly on the binning and on the sample size (a "
+            "p-value "
+            "at its floor 1/(n_sim + 1) means no simulated set was as far from the model as the "
+            "data).",
             "",
             "Table I: fitted probability (observed frequency); the paper's beside.",
             "",
-            *_table(TABLE_I_Q_MINS, TABLE_I_S_MAXS, x["table_fitted"], PAPER_TABLE_ONE,
-                    PAPER_TABLE_ONE_OBSERVED, x["table_observed"]),
+            *_table(
+                TABLE_I_Q_MINS,
+                TABLE_I_S_MAXS,
+                x["table_fitted"],
+                PAPER_TABLE_ONE,
+                PAPER_TABLE_ONE_OBSERVED,
+                x["table_observed"],
+            ),
             "",
         ]
     paper_model = np.array(r.numbers[p["laws"][0]]["table_paper_model"])
     lines += [
-        "A check on the paper's own Table I: integrating the paper's Dir(1.0001, 2.2273, 9.8739) over "
+        "A check on the paper's own Table I: integrating the paper's Dir(1.0001, 2.2273, 9.8739) "
+        "over "
         "the paper's triangle (the map of Sec. IV-B: e1 -> x1, e2 -> x2, origin -> x3) gives, for "
-        "Q >= 0.02, " + ", ".join(f"{v:.4f}" for v in paper_model[0]) +
-        " where the paper prints " + ", ".join(f"{v:.4f}" for v in PAPER_TABLE_ONE[0]) +
-        f". Over all 6 orderings of alpha and both orderings of the edges, the closest table still "
-        f"differs from the printed one by {r.numbers[p['laws'][0]]['paper_model_best_max_deviation']:.3f} "
-        "in its worst cell (the integration itself is held to Monte-Carlo estimates in the tests), so "
+        "Q >= 0.02, "
+        + ", ".join(f"{v:.4f}" for v in paper_model[0])
+        + " where the paper prints "
+        + ", ".join(f"{v:.4f}" for v in PAPER_TABLE_ONE[0])
+        + f". Over all 6 orderings of alpha and both orderings of the edges, the closest table "
+        f"still "
+        f"differs from the printed one by "
+        f"{r.numbers[p['laws'][0]]['paper_model_best_max_deviation']:.3f} "
+        "in its worst cell (the integration itself is held to Monte-Carlo estimates in the tests), "
+        "so "
         "the paper's fitted column cannot be derived from its stated parameters; our fitted and "
         "observed columns are computed consistently from our own fit.",
     ]

@@ -6,12 +6,17 @@ from pathlib import Path
 
 import numpy as np
 
-from fgrasp.plotting._canvas import figure, subplots
+from fgrasp.plotting._canvas import subplots
 
 
-
-def plot_stable_fractions(mus, curves: dict[str, tuple[np.ndarray, np.ndarray]], path,
-                          *, zoom_max: float = 0.4, paper: dict[float, float] | None = None) -> Path:
+def plot_stable_fractions(
+    mus,
+    curves: dict[str, tuple[np.ndarray, np.ndarray]],
+    path,
+    *,
+    zoom_max: float = 0.4,
+    paper: dict[float, float] | None = None,
+) -> Path:
     """Fig. 2: mean +- std of the stable percentage against mu, full range and a zoom near 0.
 
     ``curves`` maps a label to (mean, std) arrays in percent, one value per ``mus``.
@@ -22,7 +27,9 @@ def plot_stable_fractions(mus, curves: dict[str, tuple[np.ndarray, np.ndarray]],
     zoom = mus <= zoom_max + 1e-12
     for label, (mean, std) in curves.items():
         top.errorbar(mus, mean, yerr=std, capsize=2, lw=1, label=label)
-        bottom.errorbar(mus[zoom], mean[zoom], yerr=std[zoom], capsize=2, lw=1, marker=".", label=label)
+        bottom.errorbar(
+            mus[zoom], mean[zoom], yerr=std[zoom], capsize=2, lw=1, marker=".", label=label
+        )
     if paper:
         x, y = zip(*sorted(paper.items()))
         top.plot(x, y, "kx", ms=7, label="paper (text and figure)")
@@ -40,9 +47,15 @@ def plot_stable_fractions(mus, curves: dict[str, tuple[np.ndarray, np.ndarray]],
     return Path(path)
 
 
-def plot_quality_sensitivity(panels: dict[str, tuple[np.ndarray, np.ndarray]], path, *,
-                             xlim=(0, 0.4), ylim=(0, 1.1), title: str = "",
-                             highlight: dict[str, np.ndarray] | None = None) -> Path:
+def plot_quality_sensitivity(
+    panels: dict[str, tuple[np.ndarray, np.ndarray]],
+    path,
+    *,
+    xlim=(0, 0.4),
+    ylim=(0, 1.1),
+    title: str = "",
+    highlight: dict[str, np.ndarray] | None = None,
+) -> Path:
     """Fig. 3 left / Fig. 6: scatter of (Q_0.6, S^20_{0.2,1}), one panel per entry of ``panels``.
 
     ``highlight`` maps a panel label to (k, 2) points drawn in red (the example grasps).
@@ -56,8 +69,13 @@ def plot_quality_sensitivity(panels: dict[str, tuple[np.ndarray, np.ndarray]], p
         if highlight and label in highlight:
             h = np.atleast_2d(highlight[label])
             ax.scatter(h[:, 0], h[:, 1], s=25, c="red", zorder=3)
-        ax.set(xlim=xlim, ylim=ylim, xlabel=r"$Q_{0.6}$", ylabel=r"$S^{20}_{0.2,1}$",
-               title=f"{label} ({len(q)} grasps)")
+        ax.set(
+            xlim=xlim,
+            ylim=ylim,
+            xlabel=r"$Q_{0.6}$",
+            ylabel=r"$S^{20}_{0.2,1}$",
+            title=f"{label} ({len(q)} grasps)",
+        )
     for ax in list(axes.flat)[k:]:
         ax.axis("off")
     if title:

@@ -66,7 +66,12 @@ def plot_simplex_points(
 
 
 def plot_density_vs_histogram(
-    x: npt.ArrayLike, alpha: npt.ArrayLike, path: str | os.PathLike, *, bins: int = 25, grid: int = 120
+    x: npt.ArrayLike,
+    alpha: npt.ArrayLike,
+    path: str | os.PathLike,
+    *,
+    bins: int = 25,
+    grid: int = 120,
 ) -> Path:
     """Fig. 4: the fitted Dirichlet density against a histogram density estimate.
 
@@ -111,7 +116,9 @@ def plot_density_vs_histogram(
     inside = g3 > 0
     with np.errstate(divide="ignore", invalid="ignore"):
         g3 = np.where(inside, g3, 1.0)
-        dens = np.exp(log_norm + (a[0] - 1) * np.log(g1) + (a[1] - 1) * np.log(g2) + (a[2] - 1) * np.log(g3))
+        dens = np.exp(
+            log_norm + (a[0] - 1) * np.log(g1) + (a[1] - 1) * np.log(g2) + (a[2] - 1) * np.log(g3)
+        )
     dens = np.where(inside, dens, np.nan)
 
     h, xe, ye = np.histogram2d(arr[:, 0], arr[:, 1], bins=bins, range=[[0, 1], [0, 1]])
@@ -122,7 +129,9 @@ def plot_density_vs_histogram(
 
     fig = figure((6.0, 5.0))
     ax = fig.add_subplot(projection="3d")
-    ax.bar3d(cx[keep], cy[keep], 0.0, width, width, h[keep], color="tab:orange", alpha=0.5, shade=True)
+    ax.bar3d(
+        cx[keep], cy[keep], 0.0, width, width, h[keep], color="tab:orange", alpha=0.5, shade=True
+    )
     # A wireframe, so the bars below it stay visible.
     step = max(1, grid // 30)
     ax.plot_wireframe(g1, g2, dens, rstride=step, cstride=step, color="tab:blue", linewidth=0.5)

@@ -22,7 +22,6 @@ _GRASP_COLOR = "#d00000"
 _MESH = (90, 160)  # (u, theta) mesh resolution
 
 
-
 def _contact_points(surface, contacts: npt.ArrayLike) -> np.ndarray:
     arr = np.asarray(contacts, dtype=float)
     if arr.ndim != 2 or arr.shape[1] not in (2, 3):
@@ -46,7 +45,15 @@ def _draw_grasp(ax, surface, grasp, mu: float, color: str) -> None:
         axis = length * math.cos(half) * n
         side = length * math.sin(half) * ring
         cone = c + rho[None, :, None] * (axis[None, None, :] + side[:, None, :])
-        ax.plot_surface(cone[..., 0], cone[..., 1], cone[..., 2], color=color, alpha=0.9, linewidth=0, edgecolor="none")
+        ax.plot_surface(
+            cone[..., 0],
+            cone[..., 1],
+            cone[..., 2],
+            color=color,
+            alpha=0.9,
+            linewidth=0,
+            edgecolor="none",
+        )
         # The approach direction (the paper's red sticks), outside the surface.
         stick = np.stack([c, c - 0.3 * n])
         ax.plot(stick[:, 0], stick[:, 1], stick[:, 2], color=color, linewidth=2.5)
@@ -61,9 +68,18 @@ def _draw(ax, surface, contacts, grasp, mu: float, extra=(), azim: float = -60.0
     uv = np.stack(np.meshgrid(u, th, indexing="ij"), axis=-1)
     p = surface.point(uv)
     ax.plot_surface(
-        p[..., 0], p[..., 1], p[..., 2], color=_SURFACE_COLOR, shade=True,
-        lightsource=LightSource(azdeg=315, altdeg=35), linewidth=0, edgecolor="none", antialiased=True, alpha=0.75,
-        rcount=_MESH[0], ccount=_MESH[1],
+        p[..., 0],
+        p[..., 1],
+        p[..., 2],
+        color=_SURFACE_COLOR,
+        shade=True,
+        lightsource=LightSource(azdeg=315, altdeg=35),
+        linewidth=0,
+        edgecolor="none",
+        antialiased=True,
+        alpha=0.75,
+        rcount=_MESH[0],
+        ccount=_MESH[1],
     )
     if contacts is not None:
         c = _contact_points(surface, contacts)
@@ -155,7 +171,12 @@ def plot_surfaces_grid(
     for i, (name, surface) in enumerate(surfaces_dict.items()):
         ax = fig.add_subplot(rows, cols, i + 1, projection="3d")
         plot_surface(
-            surface, None, contacts=(contacts or {}).get(name), grasp=(grasps or {}).get(name), mu=mu, ax=ax
+            surface,
+            None,
+            contacts=(contacts or {}).get(name),
+            grasp=(grasps or {}).get(name),
+            mu=mu,
+            ax=ax,
         )
         ax.set_title(name)
     fig.subplots_adjust(left=0, right=1, bottom=0, top=0.95, wspace=0, hspace=0.05)
@@ -189,10 +210,20 @@ def plot_surface_statistics(
     """
     from fgrasp.plotting.generic import plot_quality_sensitivity
 
-    data = {k: (np.asarray(q, dtype=float), np.asarray(s, dtype=float)) for k, (q, s) in panels.items()}
-    hl = None if highlight is None else {k: np.asarray(v, dtype=float) for k, v in highlight.items()}
-    return plot_quality_sensitivity(data, path, xlim=xlim, ylim=ylim, highlight=hl,
-                                    title=r"Fig. 6: $(Q_{0.6}, S^{20}_{0.2,1})$ of all contact triples")
+    data = {
+        k: (np.asarray(q, dtype=float), np.asarray(s, dtype=float)) for k, (q, s) in panels.items()
+    }
+    hl = (
+        None if highlight is None else {k: np.asarray(v, dtype=float) for k, v in highlight.items()}
+    )
+    return plot_quality_sensitivity(
+        data,
+        path,
+        xlim=xlim,
+        ylim=ylim,
+        highlight=hl,
+        title=r"Fig. 6: $(Q_{0.6}, S^{20}_{0.2,1})$ of all contact triples",
+    )
 
 
 def plot_friction_curves(
@@ -238,8 +269,12 @@ def plot_friction_curves(
     ax3 = fig.add_subplot(1, 2, 2, projection="3d")
     extra = [(np.asarray(g, dtype=float), c) for g, c in grasps.values()]
     # Face the camera towards the mean contact direction, so that most contacts are in front.
-    mean = np.mean([surface.point(g).mean(axis=0) for g, _ in extra], axis=0) if extra else np.zeros(3)
-    azim = math.degrees(math.atan2(mean[1], mean[0])) if np.hypot(mean[0], mean[1]) > 1e-9 else -60.0
+    mean = (
+        np.mean([surface.point(g).mean(axis=0) for g, _ in extra], axis=0) if extra else np.zeros(3)
+    )
+    azim = (
+        math.degrees(math.atan2(mean[1], mean[0])) if np.hypot(mean[0], mean[1]) > 1e-9 else -60.0
+    )
     _draw(ax3, surface, None, None, mu, extra=extra, azim=azim)
     if title:
         fig.suptitle(title)

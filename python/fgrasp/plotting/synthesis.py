@@ -19,9 +19,13 @@ _BEFORE, _AFTER, _PICK = "#1f3fd0", "#22b022", "#e01010"
 _GREY = "0.6"
 
 
-
-def plot_phi_scatter(panels: Mapping[str, dict], path: str | os.PathLike[str], *,
-                     xlim: tuple[float, float] = (0.0, 0.25), ylim: tuple[float, float] = (0.0, 0.41)):
+def plot_phi_scatter(
+    panels: Mapping[str, dict],
+    path: str | os.PathLike[str],
+    *,
+    xlim: tuple[float, float] = (0.0, 0.25),
+    ylim: tuple[float, float] = (0.0, 0.41),
+):
     """Fig. 7: (Q_0.6, S) of the surface's triples (grey), seed grasps (blue) joined to their
     ascended grasps (green); the pairs in ``picked`` in red (the grasps of Fig. 9).
 
@@ -35,13 +39,23 @@ def plot_phi_scatter(panels: Mapping[str, dict], path: str | os.PathLike[str], *
     """
     fig, axes = subplots(1, len(panels), figsize=(4.2 * len(panels), 4.4), squeeze=False)
     for ax, (title, d) in zip(axes[0], panels.items()):
-        ax.scatter(d["cloud_q"], d["cloud_s"], s=0.3, color=_GREY, alpha=0.35, rasterized=True, linewidths=0)
+        ax.scatter(
+            d["cloud_q"],
+            d["cloud_s"],
+            s=0.3,
+            color=_GREY,
+            alpha=0.35,
+            rasterized=True,
+            linewidths=0,
+        )
         for a, b, c, e in zip(d["q0"], d["s0"], d["q1"], d["s1"]):
             ax.plot([a, c], [b, e], color="k", linewidth=0.7, zorder=2)
         ax.scatter(d["q0"], d["s0"], s=22, color=_BEFORE, zorder=3, label="seed grasps")
         ax.scatter(d["q1"], d["s1"], s=22, color=_AFTER, zorder=3, label="after ascent")
         for i in d.get("picked", ()):
-            ax.scatter([d["q0"][i], d["q1"][i]], [d["s0"][i], d["s1"][i]], s=30, color=_PICK, zorder=4)
+            ax.scatter(
+                [d["q0"][i], d["q1"][i]], [d["s0"][i], d["s1"][i]], s=30, color=_PICK, zorder=4
+            )
         ax.set_xlim(*xlim)
         ax.set_ylim(*ylim)
         ax.set_xlabel(r"$Q_{0.6}$")
@@ -54,8 +68,12 @@ def plot_phi_scatter(panels: Mapping[str, dict], path: str | os.PathLike[str], *
     return path
 
 
-def plot_phi_bars(panels: Mapping[str, tuple[npt.ArrayLike, npt.ArrayLike]], path: str | os.PathLike[str], *,
-                  paper_band: tuple[float, float] | None = None):
+def plot_phi_bars(
+    panels: Mapping[str, tuple[npt.ArrayLike, npt.ArrayLike]],
+    path: str | os.PathLike[str],
+    *,
+    paper_band: tuple[float, float] | None = None,
+):
     """Fig. 8: Phi of each seed grasp before (black) and after ascent (light blue), sorted by
     the final value.  ``inf`` (S = 0 < Q) is drawn at the top of the axis and marked.
 
@@ -67,8 +85,14 @@ def plot_phi_bars(panels: Mapping[str, tuple[npt.ArrayLike, npt.ArrayLike]], pat
         The paper's range of final values, drawn as dashed lines.
     """
     fig, axes = subplots(len(panels), 1, figsize=(7.0, 2.6 * len(panels)), squeeze=False)
-    finite_max = max([float(np.max(np.where(np.isfinite(v), v, 0.0), initial=0.0))
-                      for pair in panels.values() for v in map(np.asarray, pair)] + [0.7])
+    finite_max = max(
+        [
+            float(np.max(np.where(np.isfinite(v), v, 0.0), initial=0.0))
+            for pair in panels.values()
+            for v in map(np.asarray, pair)
+        ]
+        + [0.7]
+    )
     top = 1.25 * finite_max  # room for the legend above the short bars on the left
     for ax, (title, (before, after)) in zip(axes[:, 0], panels.items()):
         before, after = np.asarray(before, dtype=float), np.asarray(after, dtype=float)
@@ -79,7 +103,14 @@ def plot_phi_bars(panels: Mapping[str, tuple[npt.ArrayLike, npt.ArrayLike]], pat
         ax.bar(x, b, width=0.6, color="k", label=r"$\Phi$ of the seed grasp")
         inf = np.flatnonzero(~np.isfinite(after[order]))
         if len(inf):
-            ax.scatter(x[inf], np.full(len(inf), top * 0.97), marker="^", color=_PICK, s=14, label=r"$\Phi = \infty$")
+            ax.scatter(
+                x[inf],
+                np.full(len(inf), top * 0.97),
+                marker="^",
+                color=_PICK,
+                s=14,
+                label=r"$\Phi = \infty$",
+            )
         if paper_band is not None:
             for y in paper_band:
                 ax.axhline(y, color=_PICK, linestyle="--", linewidth=0.8)
@@ -133,7 +164,15 @@ def plot_ascent_trajectories(rows: Sequence[dict], path: str | os.PathLike[str])
         plot_surface(surface, None, ax=ax3)
         pts = surface.point(traj)  # (T, m, 3)
         for i in range(pts.shape[1]):
-            ax3.plot(pts[:, i, 0], pts[:, i, 1], pts[:, i, 2], color="k", linewidth=1.6, alpha=0.85, zorder=9)
+            ax3.plot(
+                pts[:, i, 0],
+                pts[:, i, 1],
+                pts[:, i, 2],
+                color="k",
+                linewidth=1.6,
+                alpha=0.85,
+                zorder=9,
+            )
         _sticks(ax3, surface, traj[0], _PICK)
         _sticks(ax3, surface, traj[-1], _BEFORE)
     fig.tight_layout()
@@ -154,7 +193,11 @@ def plot_stable_runs(panels: Mapping[str, dict], path: str | os.PathLike[str]):
     """
     fig, axes = subplots(len(panels), 1, figsize=(6.4, 2.9 * len(panels)), squeeze=False)
     colors = {"alg1": _BEFORE, "plain": _AFTER, "random": _PICK}
-    labels = {"alg1": "Algorithm 1", "plain": "plain ascent of $F_{\\mu_{end}}$", "random": "random triples"}
+    labels = {
+        "alg1": "Algorithm 1",
+        "plain": "plain ascent of $F_{\\mu_{end}}$",
+        "random": "random triples",
+    }
     for ax, (title, d) in zip(axes[:, 0], panels.items()):
         runs = np.arange(1, len(d["alg1"]) + 1)
         for key, (lo, hi) in d.get("paper", {}).items():

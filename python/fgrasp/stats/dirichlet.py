@@ -11,6 +11,7 @@ from fgrasp.constants import BOUNDARY_TOL
 
 __all__ = ["fit_dirichlet", "dirichlet_covariance"]
 
+
 def _invpsi(y: np.ndarray, iters: int = 5) -> np.ndarray:
     """Inverse digamma by Newton's method with Minka's starting point (fastfit inv_digamma)."""
     y = np.asarray(y, dtype=float)
@@ -22,7 +23,9 @@ def _invpsi(y: np.ndarray, iters: int = 5) -> np.ndarray:
 
 def _loglik(alpha: np.ndarray, mean_log: np.ndarray) -> float:
     # Mean log-likelihood per point.
-    return float(special.gammaln(alpha.sum()) - special.gammaln(alpha).sum() + np.dot(alpha - 1.0, mean_log))
+    return float(
+        special.gammaln(alpha.sum()) - special.gammaln(alpha).sum() + np.dot(alpha - 1.0, mean_log)
+    )
 
 
 def _moment_match(x: np.ndarray) -> np.ndarray:
@@ -48,37 +51,12 @@ def fit_dirichlet(
 ) -> np.ndarray:
     """Maximum-likelihood fit of ``Dir(alpha)`` to points on the simplex (Sec. IV-B).
 
-    Minka's method as in the fastfit toolbox the paper used ("Estimating a Dirichlet
-    distribution", 2000): start from moment matching, then iterate on the mean
-    log-likelihood ``log G(A) - sum log G(a_k) + sum (a_k - 1) mean(log x_k)``, ``A = sum a_k``,
-    which is strictly concave in ``alpha``:
-
-    * ``method="newton"`` (default): Newton steps with the diagonal-plus-rank-one Hessian
-      ``diag(-psi'(a_k)) + psi'(A) 1 1^T``, inverted in O(K); a step that leaves
-      ``alpha > 0`` or lowers the likelihood is halved (monotone ascent).
-    * ``method="fixed-point"``: ``a_k <- invpsi(psi(A) + mean(log x_k))`` with the digamma
-      inverted by Newton's method; slower (linear) but monotone.
-
-    Converged when ``max |Δa_k| / a_k < tol``.
-
-    Boundary treatment: Dirichlet samples never lie on the boundary, but the data of
-    Sec. IV-B do (the triangle touches its extreme points, so ``x1 = 0``, ``x2 = 0`` or
-    ``x3 = 0`` there, to rounding) and ``log 0`` is undefined. A coordinate below
-    ``BOUNDARY_TOL = 1e-12`` counts as on the boundary (above the ~1e-16 rounding of
-    :func:`to_simplex`, far below any genuine coordinate). Options:
-
-    * ``boundary="clip"`` (default): raise each boundary coordinate to ``eps`` and renormalise
-      the row. By default (``eps=None``) ``eps`` is, per column, the smallest coordinate
-      ``>= BOUNDARY_TOL`` in the data: the point that defined the triangle is treated as
-      the most extreme genuine point, so it weighs no more than that point does. A fixed
-      tiny ``eps`` would not do: ``log 1e-12 = -27.6`` against ``E log x3 ≈ -0.3`` moves
-      ``alpha_3`` of Sec. IV-B by about 2 standard errors for a single clipped point
-      per column among 30 000.
-    * ``boundary="drop"``: leave out the rows with a boundary coordinate.
-    * ``boundary="raise"``: refuse them with ``ValueError``.
-
-    All three assume genuine coordinates stay above ``BOUNDARY_TOL``, true unless some
-    ``alpha_k`` is far below 1 (``P(x_k < 1e-12) ≈ 1e-12 ** alpha_k``: 25 % at 0.05).
+    Minka's fastfit method (the toolbox the paper used): moment matching, then Newton steps
+    (``method="newton"``) or fixed-point steps (``"fixed-point"``) on the concave mean
+    log-likelihood, until ``max |Δa_k| / a_k < tol``. Points on the simplex boundary (the
+    triangle's extreme points; ``log 0`` is undefined) are clipped to the smallest genuine
+    coordinate of their column (``boundary="clip"``), dropped or refused;
+    ``docs/algorithms/dirichlet.md`` says why.
 
     Parameters
     ----------
@@ -131,7 +109,8 @@ def fit_dirichlet(
         if boundary == "raise":
             i = int(np.argmax(rows))
             raise ValueError(
-                f"x: row {i} = {arr[i]} lies on the simplex boundary (coordinate < {BOUNDARY_TOL:g})"
+                f"x: row {i} = {arr[i]} lies on the simplex boundary (coordinate < "
+                f"{BOUNDARY_TOL:g})"
             )
         if boundary == "drop":
             arr = arr[~rows]
@@ -162,7 +141,8 @@ def fit_dirichlet(
         if done:
             return alpha
     raise RuntimeError(
-        f"fit_dirichlet: no convergence after {max_iter} iterations ({method}); last alpha = {alpha}"
+        f"fit_dirichlet: no convergence after {max_iter} iterations ({method}); last alpha = "
+        f"{alpha}"
     )
 
 
@@ -213,5 +193,3 @@ def dirichlet_covariance(alpha: npt.ArrayLike, n: int) -> np.ndarray:
     n = v.integer(n, "n", 1)
     info = np.diag(special.polygamma(1, a)) - special.polygamma(1, a.sum())
     return np.linalg.inv(info) / n
-
-

@@ -15,6 +15,7 @@ from fgrasp.stats.dirichlet import fit_dirichlet
 
 __all__ = ["Chi2Result", "chi2_test"]
 
+
 @dataclass(frozen=True)
 class Chi2Result:
     """Result of :func:`chi2_test`.
@@ -87,25 +88,11 @@ def chi2_test(
     Sec. IV-B (the paper used Mathematica's Monte-Carlo Pearson test and reports p = 0.833,
     the mean of 10 runs).
 
-    Binning: cells equiprobable under ``Dir(alpha)``, a product grid in the stick-breaking
-    coordinates ``v_1 = x_1``, ``v_2 = x_2 / (x_2 + x_3)``, ... which are independent
-    ``Beta(a_j, a_{j+1} + ... + a_K)`` under the null; the cell edges are their quantiles, so
-    each cell has exact probability ``1 / prod(bins)`` (no numerical integration, no cells
-    with small expected counts to merge). On the triangle of Sec. IV-B the cells are strips
-    ``x_1 in [a, b]`` parallel to the edge ``(0, e2)``, cut by rays from the vertex ``e1``.
-
-    p-value: ``(1 + #{T_sim >= T_obs}) / (1 + n_sim)`` over ``n_sim`` datasets of ``n``
-    points simulated from ``Dir(alpha)``.
-
-    * ``refit=False`` (default; what Mathematica does when handed a fully specified
-      distribution, as in the paper): ``alpha`` is taken as known. The binned counts of an
-      i.i.d. ``Dir(alpha)`` sample are exactly Multinomial(n, 1/cells), so the counts are
-      simulated directly. If ``alpha`` was fitted to ``x`` this p-value is conservative
-      (too large), because the fit adapts to the data.
-    * ``refit=True``: parametric bootstrap for a fitted ``alpha`` (pass
-      ``alpha = fit_dirichlet(x)``): each simulated dataset is refitted with
-      :func:`fit_dirichlet` and binned on the cells of its own fit, which calibrates the
-      test for the estimation. Slower (one fit per dataset).
+    Cells are equiprobable under ``Dir(alpha)`` (a grid in stick-breaking coordinates, whose
+    quantiles are exact); the p-value is ``(1 + #{T_sim >= T_obs}) / (1 + n_sim)`` over
+    ``n_sim`` simulated datasets, with ``alpha`` taken as known (``refit=False``, as in the
+    paper) or refitted to each simulated set (``refit=True``, a parametric bootstrap for a
+    fitted ``alpha``). ``docs/algorithms/dirichlet.md`` explains both.
 
     Parameters
     ----------
@@ -164,8 +151,9 @@ def chi2_test(
         counts = rng.multinomial(n, np.full(cells, 1.0 / cells), size=n_sim).astype(float)
         t_sim = cells / n * np.sum(counts**2, axis=1) - n
     else:
-        it = progress_bar(range(n_sim), desc="chi2_test", unit="dataset",
-                          enabled=v.flag(progress, "progress"))
+        it = progress_bar(
+            range(n_sim), desc="chi2_test", unit="dataset", enabled=v.flag(progress, "progress")
+        )
         t_sim = np.empty(n_sim)
         for i in it:
             y = rng.dirichlet(a, size=n)
@@ -180,5 +168,3 @@ def chi2_test(
         n_sim=n_sim,
         refit=bool(refit),
     )
-
-

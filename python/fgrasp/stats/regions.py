@@ -11,6 +11,7 @@ from fgrasp.constants import TABLE_I_Q_MINS, TABLE_I_S_MAXS
 
 __all__ = ["region_probability", "observed_frequency", "table_one"]
 
+
 def _clip_polygon(poly: list[tuple[float, float]], normal: tuple[float, float], offset: float):
     # Sutherland-Hodgman against the half-plane <normal, p> <= offset.
     if not poly or offset == np.inf:
@@ -118,7 +119,9 @@ def region_probability(
     try:
         qb, sb = np.broadcast_arrays(qm, sm)
     except ValueError:
-        raise ValueError(f"q_min, s_max: shapes {qm.shape} and {sm.shape} do not broadcast") from None
+        raise ValueError(
+            f"q_min, s_max: shapes {qm.shape} and {sm.shape} do not broadcast"
+        ) from None
     minv = np.linalg.inv(np.column_stack([u, w]))
     tri = [(0.0, 0.0), (float(u[0]), float(u[1])), (float(w[0]), float(w[1]))]
     out = np.empty(qb.shape)
@@ -162,7 +165,9 @@ def observed_frequency(
     try:
         qb, sb = np.broadcast_arrays(qm, sm)
     except ValueError:
-        raise ValueError(f"q_min, s_max: shapes {qm.shape} and {sm.shape} do not broadcast") from None
+        raise ValueError(
+            f"q_min, s_max: shapes {qm.shape} and {sm.shape} do not broadcast"
+        ) from None
     out = np.empty(qb.shape)
     for idx in np.ndindex(qb.shape):
         out[idx] = np.count_nonzero((qa >= qb[idx]) & (sa <= sb[idx])) / qa.size

@@ -10,6 +10,7 @@ from fgrasp.constants import SIMPLEX_TOL
 
 __all__ = ["envelope_triangle", "to_simplex", "from_simplex"]
 
+
 def envelope_triangle(q: npt.ArrayLike, s: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Smallest isosceles triangle with apex at the origin holding every ``(Q, S)`` point.
 
@@ -58,7 +59,9 @@ def envelope_triangle(q: npt.ArrayLike, s: npt.ArrayLike) -> tuple[np.ndarray, n
     return length * u1, length * u2
 
 
-def to_simplex(q: npt.ArrayLike, s: npt.ArrayLike, e1: npt.ArrayLike, e2: npt.ArrayLike) -> np.ndarray:
+def to_simplex(
+    q: npt.ArrayLike, s: npt.ArrayLike, e1: npt.ArrayLike, e2: npt.ArrayLike
+) -> np.ndarray:
     """Map ``(Q, S)`` points affinely from the triangle ``(0, e1, e2)`` onto the 2-simplex.
 
     Sec. IV-B: the origin goes to ``(0, 0, 1)``, ``e1`` to ``(1, 0, 0)``, ``e2`` to
@@ -90,7 +93,9 @@ def to_simplex(q: npt.ArrayLike, s: npt.ArrayLike, e1: npt.ArrayLike, e2: npt.Ar
     return np.column_stack([x12, 1.0 - x12[:, 0] - x12[:, 1]])
 
 
-def from_simplex(x: npt.ArrayLike, e1: npt.ArrayLike, e2: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+def from_simplex(
+    x: npt.ArrayLike, e1: npt.ArrayLike, e2: npt.ArrayLike
+) -> tuple[np.ndarray, np.ndarray]:
     """Inverse of :func:`to_simplex`: ``(Q, S) = x1 e1 + x2 e2`` (Sec. IV-B).
 
     Parameters
@@ -119,5 +124,3 @@ def from_simplex(x: npt.ArrayLike, e1: npt.ArrayLike, e2: npt.ArrayLike) -> tupl
     a, b = v.triangle_edges(e1, e2)
     p = arr[:, :1] * a + arr[:, 1:2] * b
     return p[:, 0].copy(), p[:, 1].copy()
-
-

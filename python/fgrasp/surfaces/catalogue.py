@@ -60,6 +60,7 @@ def _ipow(x: FloatArray, n: int) -> FloatArray:
 
 def _revolution(parts, a: float, b: float, name: str) -> Surface:
     """A surface of revolution from ``parts(u) -> (f, f_u)``, independent of theta."""
+
     def derivatives(u, t):
         r, dr = parts(u)
         return r + 0.0 * t, dr + 0.0 * t, np.zeros(np.broadcast(u, t).shape)
@@ -177,8 +178,9 @@ def twisted_tube() -> Surface:
         scale = s0 + (s1 - s0) * u
         return scale * r, (s1 - s0) * r - tau * scale * dr, scale * dr
 
-    return Surface(f, -0.6, 0.6, f_u=f_u, f_theta=f_theta, derivatives=derivatives,
-                   name="twisted_tube")
+    return Surface(
+        f, -0.6, 0.6, f_u=f_u, f_theta=f_theta, derivatives=derivatives, name="twisted_tube"
+    )
 
 
 SURFACES: dict[str, Surface] = {

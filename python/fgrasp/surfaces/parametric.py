@@ -105,7 +105,9 @@ class ParameterDomain:
         out[..., 1] = np.where(th >= _TWO_PI, 0.0, th)
         return out
 
-    def displace(self, uv: np.ndarray, step: np.ndarray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    def displace(
+        self, uv: np.ndarray, step: np.ndarray
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
         """``uv + step`` with u clipped into [0, 1] (θ is left unwrapped: the surface is periodic).
 
         Local tangent coordinates are the parameters themselves. Returns the new parameters, the
@@ -321,7 +323,11 @@ class Surface(ParameterDomain):
 
     # -- sampling -------------------------------------------------------------------------------
     def sample(
-        self, count: int, seed: int | np.random.Generator | None = None, *, grid: int = SAMPLING_GRID
+        self,
+        count: int,
+        seed: int | np.random.Generator | None = None,
+        *,
+        grid: int = SAMPLING_GRID,
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Area-uniform stratified contact samples (Arvo's method, as in "Grasp Moduli Spaces").
 

@@ -69,8 +69,11 @@ def triple_grasps(
     if idx.size and not np.issubdtype(idx.dtype, np.integer):
         raise v.fail("triples", "integers", f"dtype {idx.dtype}")
     if idx.size and (idx.min() < 0 or idx.max() >= pts.shape[0]):
-        raise v.fail("triples", f"indices into range({pts.shape[0]})",
-                     f"values in [{idx.min()}, {idx.max()}]")
+        raise v.fail(
+            "triples",
+            f"indices into range({pts.shape[0]})",
+            f"values in [{idx.min()}, {idx.max()}]",
+        )
     idx = idx.astype(np.intp, copy=False)
     out = {label: arr[idx] for label, arr in arrays.items()}
     return out["points"], out["normals"], out.get("tangents")

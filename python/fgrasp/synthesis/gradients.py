@@ -97,8 +97,11 @@ def evaluate_points(objective: Objective, points: np.ndarray) -> np.ndarray:
         values = objective(flat)
     values = np.asarray(values, dtype=float)
     if values.shape != (G * P,):
-        raise v.fail("objective", f"{G * P} values of shape ({G * P},) for a batch of shape "
-                     f"{flat.shape}", values)
+        raise v.fail(
+            "objective",
+            f"{G * P} values of shape ({G * P},) for a batch of shape {flat.shape}",
+            values,
+        )
     if np.any(np.isnan(values)):
         raise ValueError("objective: expected values without NaN, got NaN")
     return values.reshape(G, P)

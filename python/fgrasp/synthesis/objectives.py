@@ -52,8 +52,9 @@ class SignedQuality:
         if len(coords) == 0:
             return np.zeros(0)
         g = grasps_at(self.surface, self.surface.canonical(coords))
-        return evaluate(g, np.array([self.mu]), "signed", self.options, self.threads,
-                        similar=similar)[:, 0]
+        return evaluate(
+            g, np.array([self.mu]), "signed", self.options, self.threads, similar=similar
+        )[:, 0]
 
 
 def F_mu(
@@ -127,5 +128,6 @@ def H(
     algorithm = v.choice(algorithm, "algorithm", ALGORITHMS)
     if len(x) == 0:
         return np.zeros(0)
-    return phi_of(grasps_at(surface, x), mu, a, b, n, algorithm, options or QualityOptions(),
-                  threads)
+    return phi_of(
+        grasps_at(surface, x), mu, a, b, n, algorithm, options or QualityOptions(), threads
+    )

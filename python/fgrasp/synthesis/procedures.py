@@ -58,9 +58,19 @@ def ascend(
     """
     surface = check_surface(surface)
     objective = SignedQuality(surface, v.friction(mu), options or QualityOptions(), threads)
-    return gradient_ascent(objective, coords, steps=steps, delta=delta, h=h, rule=rule,
-                           scheme=scheme, surface=surface, return_trajectory=return_trajectory,
-                           return_values=return_values, progress=progress)
+    return gradient_ascent(
+        objective,
+        coords,
+        steps=steps,
+        delta=delta,
+        h=h,
+        rule=rule,
+        scheme=scheme,
+        surface=surface,
+        return_trajectory=return_trajectory,
+        return_values=return_values,
+        progress=progress,
+    )
 
 
 def ascend_phi(
@@ -107,11 +117,22 @@ def ascend_phi(
     surface = check_surface(surface)
     mu = v.friction(mu)
     a, b, n = v.friction_interval(a, b, n)
-    objective = functools.partial(H, surface, mu=mu, a=a, b=b, n=n, options=options,
-                                  threads=threads)
-    return gradient_ascent(objective, coords, steps=steps, delta=delta, h=h, rule=rule,
-                           scheme=scheme, surface=surface, return_trajectory=return_trajectory,
-                           return_values=return_values, progress=progress)
+    objective = functools.partial(
+        H, surface, mu=mu, a=a, b=b, n=n, options=options, threads=threads
+    )
+    return gradient_ascent(
+        objective,
+        coords,
+        steps=steps,
+        delta=delta,
+        h=h,
+        rule=rule,
+        scheme=scheme,
+        surface=surface,
+        return_trajectory=return_trajectory,
+        return_values=return_values,
+        progress=progress,
+    )
 
 
 def friction_schedule(mu_start: float = 1.0, mu_end: float = 0.2, N: int = 50) -> np.ndarray:
@@ -192,8 +213,10 @@ def algorithm1(
     options = options or QualityOptions()
     if levels is None:
         levels = range(len(mus))
-    if not isinstance(levels, range) or levels.step != 1 or not (
-        0 <= levels.start <= levels.stop <= len(mus)
+    if (
+        not isinstance(levels, range)
+        or levels.step != 1
+        or not (0 <= levels.start <= levels.stop <= len(mus))
     ):
         raise v.fail("levels", f"a range of step 1 within range({len(mus)})", levels)
     last = levels.stop - 1
