@@ -33,21 +33,18 @@ inline double thin_threshold(Index n, double scale) {
 double extend_simplex(const Wrenches& w, int* s, int size);
 
 /// The hull certificate (Mehlhorn et al., "Checking geometric programs") of a polytope built on
-/// the rows of `points`: the complex is closed (every ridge has two facets, checked on insertion,
-/// and the adjacency is symmetric, checked here), every facet passes through its own vertices and
-/// has the interior point beneath it (checked on creation and here), and every point is beneath
-/// every facet, which subsumes local convexity at every ridge. In R^6 a closed locally convex
-/// surface bounds a convex polytope, so the facets' hyperplanes are exactly those of
-/// conv(points). `nearest` gets the facet of least offset. False if any check fails.
+/// the rows of `points`: the complex is closed (symmetric adjacency; ridges are matched on
+/// insertion), every facet passes through its vertices with the interior point beneath it, and
+/// every point is beneath every facet up to `check`; then the facets' hyperplanes are exactly
+/// those of conv(points) (docs/algorithms/fast-quality.md). `nearest` gets the facet of least
+/// offset. False if any check fails.
 bool certify_hull(const Polytope6& poly, const Wrenches& points, double check, int& nearest);
 
-/// The hyperplane of the facet through six of poly's points, computed canonically: from all of
-/// poly's points within `check` of the hyperplane through v, the first six (in the order of
-/// their labels, label[p]: the point's row in W; null: p itself) whose successive residuals
-/// exceed `thin` are eliminated in that order. So one facet gives the same bits whichever search
-/// found it, whatever order it stored its vertices in, and whichever six of its points it used
-/// (facets of wrench hulls are often not simplices: one through three points of a contact's
-/// cone contains all of that contact's edges).
+/// The hyperplane of the facet through the six points v of poly, computed canonically: from the
+/// first six of its points (within `check` of it, in label order; label[p] is p's row in W, null:
+/// p itself) whose successive residuals exceed `thin`. So one facet gives the same bits whichever
+/// search found it and whichever of its points it stored (docs/algorithms/fast-quality.md,
+/// "Canonical planes"). False if a plane is too thin to orient.
 bool canonical_plane(const Polytope6& poly, const std::array<int, 6>& v, const int* label,
                      double check, double thin, Polytope6::Facet& out);
 

@@ -1,4 +1,5 @@
-// The fast exact quality path: pair test, minimum-norm point, EPA, certified hull.
+// The fast exact quality path: pair test, minimum-norm point, EPA, certified hull
+// (docs/algorithms/fast-quality.md).
 #include "fast_quality.hpp"
 
 #include <algorithm>

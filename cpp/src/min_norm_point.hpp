@@ -19,9 +19,10 @@ struct MinNormPoint {
   int size = 0;            ///< its size
 };
 
-/// Wolfe's minimum-norm-point algorithm on the rows of w, stopping at the first iterate that
-/// separates by the given slack (Separated), at a full simplex around the origin (Inside) or at
-/// convergence (Touching). Deterministic; throws nothing.
+/// Wolfe's minimum-norm-point algorithm (Wolfe 1976; step 3 of docs/algorithms/fast-quality.md)
+/// on the rows of w, stopping at the first iterate that separates by the given slack
+/// (Separated), at a full simplex around the origin (Inside) or at convergence (Touching); a
+/// numerically dependent active set or 200 major steps give Failed. Deterministic; throws nothing.
 /// `start` (optional, `start_size` <= 6 rows, e.g. a nearby set's active set) replaces the
 /// nearest row as the first iterate when the least-norm point of its affine hull has positive
 /// weights; the result is the same point, reached in fewer steps.

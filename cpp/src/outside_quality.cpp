@@ -13,9 +13,9 @@ namespace {
 
 constexpr int kMaxConeSteps = 32;  // Lawson-Hanson outer iterations per point
 
-// Step 1 (see outside_quality.hpp): gift wrapping from the supporting hyperplane facing the
-// origin. verts gets six points of W on the final hyperplane whose successive residuals (each
-// against the affine hull of the ones before) exceed `thin`.
+// Step 1 of the local hull (docs/algorithms/fast-quality.md): gift wrapping from the
+// supporting hyperplane facing the origin. verts gets six points of W on the final hyperplane
+// whose successive residuals (each against the affine hull of the ones before) exceed `thin`.
 bool wrap_facet(const Wrenches& w, const Vec6& x, double check, double thin,
                 std::array<int, 6>& verts) {
   const Index n = w.rows();

@@ -10,15 +10,13 @@
 
 namespace fgrasp::detail {
 
-/// A simplicial polytope whose vertices are rows of a point set (n x 6, row-major). Facets are
-/// 5-simplices with unit outward normals: the polytope is {x : <normal_f, x> <= offset_f}. Facets
-/// are oriented with an interior point (the centroid of the starting simplex), so orientation
-/// never depends on vertex order. Points within `eps` of a facet's hyperplane count as beneath
-/// it (qhull's "coplanar" points): they are never inserted, which is what keeps the structurally
-/// degenerate wrench sets (7+ points on one hyperplane) well defined.
-///
-/// Every operation either succeeds or reports Broken (a thin simplex, a topology error, a size
-/// limit); the caller then abandons the polytope and falls back to qhull.
+/// A simplicial polytope whose vertices are rows of a point set (n x 6, row-major): the polytope
+/// {x : <normal_f, x> <= offset_f} of 5-simplex facets with unit normals, oriented by an interior
+/// point (the centroid of the starting simplex). Points within `eps` of a facet's hyperplane
+/// count as beneath it and are never inserted, which keeps wrench sets with 7+ points on one
+/// hyperplane well defined (docs/algorithms/fast-quality.md, "The polytope"). Every operation
+/// succeeds or reports Broken (a thin simplex, a topology error, a size limit); the caller then
+/// abandons the polytope and falls back to qhull.
 class Polytope6 {
  public:
   struct Facet {

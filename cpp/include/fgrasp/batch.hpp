@@ -27,8 +27,9 @@ struct BatchOptions {
   bool mu_per_grasp = false;  ///< mus holds one value per grasp (N); out is then N x 1
   /// Grasps come in runs of this many near-identical ones (finite-difference stencils: the
   /// grasp, then its neighbours): within a run, each grasp's evaluation (per friction value)
-  /// warm-starts from the certificates of the run's first (fast_quality's WarmStart). Only the
-  /// time changes, and the result only where two facets tie within the certificate slack.
+  /// warm-starts from the certificates of the run's first (docs/algorithms/fast-quality.md, "Warm
+  /// starts"). Only the time changes, and the result only where two facets tie within the
+  /// certificate slack.
   Index group = 1;
 };
 

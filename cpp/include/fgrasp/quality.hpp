@@ -1,6 +1,6 @@
 #pragma once
 // The L1 grasp quality of Ferrari and Canny: Q_mu and its signed form Q^_mu (paper Sec. II-A,
-// III-C), computed from the convex hull of the wrench points with libqhull_r.
+// III-C) of the convex hull of the wrench points, by libqhull_r or the certified fast path.
 #include "fgrasp/grasp.hpp"
 
 namespace fgrasp {
@@ -22,7 +22,7 @@ enum class Solver {
   Epa,       ///< the expanding polytope certified the facet nearest the origin
   Hull,      ///< the fast path's own certified 6-D hull gave Q^ = min_j lambda_j
   LocalHull, ///< origin outside: a certified facet and the hull of the points that could lie on
-             ///< a lower one gave Q^ (outside_quality.hpp), without the full hull
+             ///< a lower one gave Q^, without the full hull
 };
 
 /// A short name of a solver ("qhull", "flat", "pair", "min-norm", "epa", "hull",
@@ -34,28 +34,21 @@ struct QualityResult {
   double signed_quality = 0.0;  ///< Q^ = min_j lambda_j (snapped to 0 inside the tolerance band)
   double quality = 0.0;         ///< Q = Q^ if the grasp is force-closed, else 0
   bool force_closed = false;    ///< Q^ > quality_tolerance(W)
-  int facets = 0;               ///< facets of the hull (0 for Flat / Failed); for Solver::Epa
-                                ///< the facets of the inner polytope, for Solver::Hull the
-                                ///< simplicial facets (qhull's Q0 facets are simplicial too),
-                                ///< for Solver::LocalHull those of the local hull, or 1 where
-                                ///< the first certified facet settled Q^ (fast_quality.hpp)
+  int facets = 0;               ///< facets of the answer's polytope: qhull's hull, the EPA's
+                                ///< inner one, the fast (local) hull's simplicial ones, or 1
+                                ///< where one certified facet settled Q^; 0 for Flat / Failed
   HullStatus status = HullStatus::Full;
   Solver solver = Solver::Qhull;  ///< which computation answered
 };
 
-/// Q^ and Q of conv W by libqhull_r, one qhT per call, never writing to stdout or stderr.
-///
-/// Full-dimensional W: conv W = {x : <x, v_j> <= lambda_j} with unit v_j; Q^ = min_j lambda_j
-/// (paper Sec. III-C), Q = max(0, Q^) (Sec. II-A) under the tolerance policy of tolerance.hpp:
-/// |Q^| inside the band becomes exactly 0 (a facet through the origin), so Q = 0 there.
-/// qhull runs with "Q0" (no pre-merging; about 3x faster than merged facets and exact to 1e-15 on
-/// these inputs); a precision error retries once with qhull's merged default options.
-///
-/// Lower-dimensional W (one or two contacts, repeated contacts, all forces in a plane...) has no
-/// interior, so Q = 0. Its flat hull is the limit of thin polytopes whose two facets along the
-/// missing direction v have offsets +-<p, v>; we define Q^ = -dist(0, aff W) (0 when the origin
-/// lies in the affine hull), the value of those two facets. If qhull fails on a nearly flat set
-/// (Failed), the thinnest principal direction is taken as the missing one.
+/// Q^ and Q of conv W by libqhull_r, one qhT per call, never writing to stdout or stderr: with
+/// conv W = {x : <x, v_j> <= lambda_j}, unit v_j, Q^ = min_j lambda_j (paper Sec. III-C) and
+/// Q = max(0, Q^) (Sec. II-A), under the tolerance policy of tolerance.hpp. qhull runs with "Q0";
+/// a precision error retries once with its merged default options (HullStatus::Retried).
+/// Degenerate input: a W spanning less than R^6 (one or two contacts, repeated contacts, all
+/// forces in a plane) has Q = 0 and Q^ = -dist(0, aff W) (Flat); where qhull fails on a nearly
+/// flat set, its thinnest principal direction counts as the missing one (Failed). Throws only
+/// std::bad_alloc.
 QualityResult quality_qhull(const Wrenches& w);
 
 /// Which algorithm computes the quality.
@@ -75,7 +68,7 @@ enum class Want {
 
 /// How a wrench set was built, when the caller knows it: contact-major rows, `edges` rows per
 /// contact, contact i at contacts[3 i .. 3 i + 2]. It lets the fast path run the contact-pair
-/// test (fast_quality.hpp). A default (empty) layout disables the test.
+/// test (docs/algorithms/fast-quality.md, step 2). A default (empty) layout disables the test.
 struct ContactLayout {
   const double* contacts = nullptr;  ///< (m, 3) row-major contact points c_i, or null
   Index count = 0;                   ///< m
@@ -83,31 +76,20 @@ struct ContactLayout {
 };
 
 /// Quality of a wrench set by the chosen method (paper Sec. II-A: Q_mu; Sec. III-C: Q^_mu).
-/// Method::Qhull runs quality_qhull. Method::Auto and Method::Fast run fast_quality
-/// (fast_quality.hpp: pair test, minimum-norm point, expanding polytope, certified hull) and
-/// fall back to quality_qhull wherever it cannot certify its answer; they differ only in that
-/// Auto sends the signed quality of large wrench sets (more than kAutoHullPoints = 128 rows)
-/// with the origin outside to qhull, whose merged facets scale better than a simplicial hull.
-/// Every method follows the tolerance policy of tolerance.hpp (|Q^| <= quality_tolerance(w)
-/// snaps to 0; force-closed iff Q^ > quality_tolerance(w)) and agrees with quality_qhull to 1e-9,
-/// force closure included, outside that band. Degenerate input: as quality_qhull (a flat W gives
-/// Q = 0, Q^ = -dist(0, aff W)). Throws nothing beyond std::bad_alloc. Deterministic: the result
-/// does not depend on the thread or on earlier calls.
+/// Method::Qhull runs quality_qhull; Auto and Fast run the fast exact path
+/// (docs/algorithms/fast-quality.md) and fall back to quality_qhull wherever it cannot certify
+/// its answer (Auto also for Q^ outside force closure of more than 128 rows). Every method
+/// follows the tolerance policy of tolerance.hpp and agrees with quality_qhull to 1e-9, force
+/// closure included, outside the band. Degenerate input: as quality_qhull. Throws only
+/// std::bad_alloc. Deterministic: the result does not depend on the thread or on earlier calls.
 QualityResult evaluate(const Wrenches& w, Method method, Want want);
 
 /// As above, with the layout of W (enables the contact-pair test). A layout whose
 /// count * edges differs from w.rows() is ignored.
 QualityResult evaluate(const Wrenches& w, Method method, Want want, const ContactLayout& layout);
 
-struct WarmStart;  // opaque here: the fast path's certificates, private to the core
-
-/// As above, warm-started from `hint` and recording this call's certificates into `record`
-/// (either may be null; Method::Qhull ignores both). See fast_quality for what they change:
-/// the time, and the result only where two facets tie within the certificate slack.
-QualityResult evaluate(const Wrenches& w, Method method, Want want, const ContactLayout& layout,
-                       const WarmStart* hint, WarmStart* record);
-
-/// Convenience: quality of one grasp at friction mu.
+/// Convenience: evaluate(wrench_points(grasp, mu, options), Method::Auto, Want::Signed).
+/// @throws std::invalid_argument as wrench_points.
 QualityResult quality(const Grasp& grasp, double mu, const WrenchOptions& options = {});
 
 }  // namespace fgrasp
