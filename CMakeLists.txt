@@ -30,6 +30,9 @@ if(NOT OpenMP_CXX_FOUND)
   message(WARNING "OpenMP not found: batches will run on one thread")
 endif()
 
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
 add_library(fgrasp_core STATIC
   cpp/src/cone.cpp
   cpp/src/grasp.cpp
@@ -44,12 +47,36 @@ add_library(fgrasp_core STATIC
   cpp/src/sampling.cpp
   cpp/src/tolerance.cpp
 )
-target_include_directories(fgrasp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
+add_library(fgrasp::core ALIAS fgrasp_core)
+set_target_properties(fgrasp_core PROPERTIES EXPORT_NAME core)
+target_include_directories(fgrasp_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(fgrasp_core PUBLIC cxx_std_17)  # the public headers need C++17
 target_link_libraries(fgrasp_core
   PUBLIC Eigen3::Eigen $<TARGET_NAME_IF_EXISTS:OpenMP::OpenMP_CXX>
   PRIVATE Qhull::qhull_r)
 target_compile_options(fgrasp_core PRIVATE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter>)
+
+# The C++ package: find_package(fgrasp CONFIG) and target_link_libraries(... fgrasp::core).
+# Everything here is install component "dev"; the wheel installs only "python" (the module).
+set(FGRASP_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/fgrasp)
+set(FGRASP_WITH_OPENMP OFF)  # ON: the static library needs OpenMP at link time
+if(OpenMP_CXX_FOUND)
+  set(FGRASP_WITH_OPENMP ON)
+endif()
+install(TARGETS fgrasp_core EXPORT fgraspTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
+install(DIRECTORY cpp/include/fgrasp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
+install(EXPORT fgraspTargets NAMESPACE fgrasp:: DESTINATION ${FGRASP_CMAKE_DIR} COMPONENT dev)
+configure_package_config_file(cpp/cmake/fgraspConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/fgraspConfig.cmake INSTALL_DESTINATION ${FGRASP_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/fgraspConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/fgraspConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/fgraspConfigVersion.cmake
+  DESTINATION ${FGRASP_CMAKE_DIR} COMPONENT dev)
 
 if(BUILD_PYTHON_BINDINGS)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)

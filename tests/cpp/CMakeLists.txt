@@ -24,3 +24,12 @@ target_include_directories(fgrasp_tests PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 target_compile_definitions(fgrasp_tests PRIVATE CGAL_NO_DEPRECATION_WARNINGS)
 catch_discover_tests(fgrasp_tests)
 
+# The installed package: cmake --install (component dev) into a fresh prefix, then a consumer
+# project that finds it with find_package(fgrasp CONFIG) and links fgrasp::core.
+add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND}
+  "-DBUILD_DIR=${PROJECT_BINARY_DIR}" "-DCONFIG=$<CONFIG>"
+  "-DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer"
+  "-DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer" "-DGENERATOR=${CMAKE_GENERATOR}"
+  "-DCXX_COMPILER=${CMAKE_CXX_COMPILER}" "-DEigen3_DIR=${Eigen3_DIR}" "-DQhull_DIR=${Qhull_DIR}"
+  "-DVERSION=${PROJECT_VERSION}" -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
