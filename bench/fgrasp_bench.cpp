@@ -83,8 +83,8 @@ Want want_of(const std::string& s) {
   return s == "signed" ? Want::Signed : s == "force_closure" ? Want::ForceClosure : Want::Quality;
 }
 
-double time_batch(const GraspBatchView& view, const Args& a, Method method, Want want,
-                  int threads, MatrixRM& out) {
+double time_batch(const GraspBatchView& view, const Args& a, Method method, Want want, int threads,
+                  MatrixRM& out) {
   BatchOptions options;
   options.wrench = WrenchOptions{a.edges, 1.0};
   options.threads = threads;
@@ -156,11 +156,11 @@ int main(int argc, char** argv) {
     const ContactLayout layout{view.contacts + 3 * g * a.contacts, a.contacts, a.edges};
     ++solvers[evaluate(w, candidate, want, layout).solver];
   }
-  std::printf("grasps %lld  contacts %d  edges %d  mu %.3g  seed %llu  force-closed %.2f %%  "
-              "facets/hull %.1f\n",
-              static_cast<long long>(a.grasps), a.contacts, a.edges, a.mu,
-              static_cast<unsigned long long>(a.seed), 100.0 * closed / a.grasps,
-              facets / a.grasps);
+  std::printf(
+      "grasps %lld  contacts %d  edges %d  mu %.3g  seed %llu  force-closed %.2f %%  "
+      "facets/hull %.1f\n",
+      static_cast<long long>(a.grasps), a.contacts, a.edges, a.mu,
+      static_cast<unsigned long long>(a.seed), 100.0 * closed / a.grasps, facets / a.grasps);
   std::printf("answered by (%s):", a.method.c_str());
   for (const auto& [s, count] : solvers)
     std::printf(" %s %.2f %%", to_string(s), 100.0 * count / a.grasps);
@@ -171,9 +171,10 @@ int main(int argc, char** argv) {
   const double t_cand = time_batch(view, a, candidate, want, a.threads, cand);
   std::printf("method qhull  mix %s  want %s  threads %d  %.2f us/grasp\n", a.mix.c_str(),
               a.want.c_str(), a.threads, 1e6 * t_base / a.grasps);
-  std::printf("method %s  mix %s  want %s  threads %d  %.2f us/grasp  speed-up %.1fx  "
-              "max |diff| %.1e\n",
-              a.method.c_str(), a.mix.c_str(), a.want.c_str(), a.threads,
-              1e6 * t_cand / a.grasps, t_base / t_cand, (base - cand).cwiseAbs().maxCoeff());
+  std::printf(
+      "method %s  mix %s  want %s  threads %d  %.2f us/grasp  speed-up %.1fx  "
+      "max |diff| %.1e\n",
+      a.method.c_str(), a.mix.c_str(), a.want.c_str(), a.threads, 1e6 * t_cand / a.grasps,
+      t_base / t_cand, (base - cand).cwiseAbs().maxCoeff());
   return 0;
 }

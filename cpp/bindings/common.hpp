@@ -63,8 +63,7 @@ inline BatchArrays batch_arrays(const Array& contacts, const Array& normals,
   if (centers && (centers->ndim() != 2 || centers->shape(1) != 3 ||
                   (centers->shape(0) != 1 && centers->shape(0) != contacts.shape(0))))
     throw std::invalid_argument("center: expected shape (3,) or (N, 3) with N = " +
-                                std::to_string(contacts.shape(0)) + ", got " +
-                                shape_of(*centers));
+                                std::to_string(contacts.shape(0)) + ", got " + shape_of(*centers));
   return {contacts, normals, tangents, centers};
 }
 

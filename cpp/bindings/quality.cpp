@@ -20,7 +20,8 @@ Method method_from(const std::string& name) {
   if (name == "auto") return Method::Auto;
   if (name == "qhull") return Method::Qhull;
   if (name == "fast") return Method::Fast;
-  throw std::invalid_argument("method: expected \"auto\", \"qhull\" or \"fast\", got \"" + name + "\"");
+  throw std::invalid_argument("method: expected \"auto\", \"qhull\" or \"fast\", got \"" + name +
+                              "\"");
 }
 
 Want want_from(const std::string& name) {
@@ -35,8 +36,8 @@ py::array_t<double> quality_batch_py(const Array& contacts, const Array& normals
                                      const std::optional<Array>& centers,
                                      const std::optional<Array>& tangents, int edges,
                                      double torque_scale, const std::string& want,
-                                     const std::string& method, bool mu_per_grasp,
-                                     int threads, Index group) {
+                                     const std::string& method, bool mu_per_grasp, int threads,
+                                     Index group) {
   const auto arrays = bindings::batch_arrays(contacts, normals, centers, tangents);
   const GraspBatchView view = arrays.view();
   BatchOptions options;
@@ -80,10 +81,10 @@ py::array_t<double> wrenches_py(const Array& contacts, const Array& normals, dou
 void define_quality(py::module_& m) {
   m.attr("QUALITY_REL_TOL") = kQualityRelTol;
   m.attr("MAX_MAGNITUDE") = kMaxMagnitude;
-  m.def("quality_batch", &quality_batch_py, py::arg("contacts"), py::arg("normals"),
-        py::arg("mus"), py::arg("centers"), py::arg("tangents"), py::arg("edges"),
-        py::arg("torque_scale"), py::arg("want"), py::arg("method"), py::arg("mu_per_grasp"),
-        py::arg("threads"), py::arg("group") = 1,
+  m.def("quality_batch", &quality_batch_py, py::arg("contacts"), py::arg("normals"), py::arg("mus"),
+        py::arg("centers"), py::arg("tangents"), py::arg("edges"), py::arg("torque_scale"),
+        py::arg("want"), py::arg("method"), py::arg("mu_per_grasp"), py::arg("threads"),
+        py::arg("group") = 1,
         "Q, signed Q^ or force closure (1/0) of N grasps (N, m, 3) at K friction values: (N, K), "
         "or at one value per grasp: (N, 1). Runs of `group` near-identical grasps warm-start "
         "from their first. "

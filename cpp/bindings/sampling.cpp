@@ -9,15 +9,16 @@ namespace py = pybind11;
 using namespace fgrasp;
 
 namespace {
+NormalLaw law_from(const std::string& normals) {
+  if (normals == "uniform") return NormalLaw::Uniform;
+  if (normals == "angles") return NormalLaw::Angles;
+  throw std::invalid_argument("normals: expected \"uniform\" or \"angles\", got \"" + normals +
+                              "\"");
+}
+
 py::tuple sample_generic_py(Index count, int contacts, double radius, const std::string& normals,
                             std::uint64_t seed, int threads) {
-  NormalLaw law;
-  if (normals == "uniform")
-    law = NormalLaw::Uniform;
-  else if (normals == "angles")
-    law = NormalLaw::Angles;
-  else
-    throw std::invalid_argument("normals: expected \"uniform\" or \"angles\", got \"" + normals + "\"");
+  const NormalLaw law = law_from(normals);
   MatrixRM c, n;
   {
     py::gil_scoped_release nogil;

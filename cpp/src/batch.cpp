@@ -39,14 +39,13 @@ void validate(const GraspBatchView& b, const std::vector<double>& mus,
     for (Index i = 0; i < m; ++i) {
       const Index row = 3 * (g * m + i);
       detail::validate_contact(b.contacts + row, b.normals + row,
-                               b.tangents ? b.tangents + row : nullptr, z, options.torque_scale,
-                               g, i);
+                               b.tangents ? b.tangents + row : nullptr, z, options.torque_scale, g,
+                               i);
     }
   }
 }
 
-Wrenches wrench_points(const GraspBatchView& b, Index g, double mu,
-                       const WrenchOptions& options) {
+Wrenches wrench_points(const GraspBatchView& b, Index g, double mu, const WrenchOptions& options) {
   const Index m = b.contacts_per_grasp;
   Wrenches w(m * options.edges, 6);
   detail::fill_wrenches(b.contacts + 3 * g * m, b.normals + 3 * g * m,
@@ -93,9 +92,9 @@ bool quality_batch(const GraspBatchView& b, const std::vector<double>& mus,
             const QualityResult q =
                 evaluate(wrench_points(b, g, mu, options.wrench), options.method, want, layout,
                          g == first ? nullptr : run, g == first ? run : nullptr);
-            out(g, j) = want == Want::Signed        ? q.signed_quality
-                        : want == Want::Quality     ? q.quality
-                                                    : (q.force_closed ? 1.0 : 0.0);
+            out(g, j) = want == Want::Signed    ? q.signed_quality
+                        : want == Want::Quality ? q.quality
+                                                : (q.force_closed ? 1.0 : 0.0);
           }
         }
       } catch (...) {

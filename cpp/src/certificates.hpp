@@ -12,8 +12,8 @@ namespace fgrasp::detail {
 // Certificate slacks, relative to max(1, max|w|); all far inside the 1e-10 band and far above
 // the ~1e-15 rounding of 6-D dot products on these inputs.
 inline constexpr double kVisibleRel = 1e-12;   // a point beyond a facet by less is beneath it
-inline constexpr double kConvergeRel = 1e-12;  // EPA stops when no point is further beyond its facet
-inline constexpr double kCheckRel = 1e-11;     // the hull certificate: every point beneath every facet
+inline constexpr double kConvergeRel = 1e-12;  // EPA: stop when no point is further beyond
+inline constexpr double kCheckRel = 1e-11;     // hull certificate: all points beneath all facets
 inline constexpr double kOriginRel = 1e-14;    // the minimum-norm point has reached the origin
 
 /// max(1, max_i |w_i|): the scale every slack is relative to.

@@ -9,14 +9,9 @@ namespace {
 // which computation happened to answer.
 QualityResult for_want(QualityResult r, Want want) {
   switch (want) {
-    case Want::Signed:
-      break;
-    case Want::Quality:
-      r.signed_quality = r.quality;
-      break;
-    case Want::ForceClosure:
-      r.quality = r.signed_quality = r.force_closed ? 1.0 : 0.0;
-      break;
+    case Want::Signed: break;
+    case Want::Quality: r.signed_quality = r.quality; break;
+    case Want::ForceClosure: r.quality = r.signed_quality = r.force_closed ? 1.0 : 0.0; break;
   }
   return r;
 }

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <vector>
 
-
 #include "certificates.hpp"
 #include "fgrasp/tolerance.hpp"
 #include "min_norm_point.hpp"
@@ -65,8 +64,7 @@ EpaOutcome expand(detail::Polytope6& poly, const Wrenches& w, double converge, d
     if (beyond <= converge) {
       // The certified facet's hyperplane, recomputed from its vertices (no pencil drift).
       detail::Polytope6::Facet c;
-      if (!detail::canonical_plane(poly, facets[nearest].v, nullptr, converge, thin, c))
-        return out;
+      if (!detail::canonical_plane(poly, facets[nearest].v, nullptr, converge, thin, c)) return out;
       for (Index i = 0; i < w.rows(); ++i)
         if (poly.distance(c, static_cast<int>(i)) > converge) return out;
       out.kind = EpaOutcome::Kind::Converged;
@@ -191,16 +189,15 @@ bool pair_test_rejects(const Wrenches& w, const ContactLayout& layout) {
 
 }  // namespace detail
 
-std::optional<QualityResult> fast_quality(const Wrenches& w, Want want,
-                                          const ContactLayout& layout, Index max_hull_points,
-                                          const WarmStart* hint, WarmStart* record) {
+std::optional<QualityResult> fast_quality(const Wrenches& w, Want want, const ContactLayout& layout,
+                                          Index max_hull_points, const WarmStart* hint,
+                                          WarmStart* record) {
   using detail::MinNormPoint;
   const Index n = w.rows();
   const double scale = wrench_scale(w);
   const double band = quality_tolerance(w);
   const bool signed_wanted = want == Want::Signed;
-  const bool has_layout =
-      layout.contacts && layout.edges > 0 && layout.count * layout.edges == n;
+  const bool has_layout = layout.contacts && layout.edges > 0 && layout.count * layout.edges == n;
   WarmStart own;  // a hint that is also the record is read before the record is written
   if (hint && hint == record) {
     own = *hint;

@@ -16,19 +16,19 @@ struct WarmStart {
   enum class Kind { None, Inside, Outside };
   Kind kind = Kind::None;
   Index rows = 0;
-  std::vector<int> inner;          ///< Inside: the EPA polytope's vertices in insertion order
-  std::array<int, 7> simplex{};    ///< Outside: the simplex of W that orients the facets
-  std::array<int, 6> facet{};      ///< Outside: the facet that gave Q^
-  int near_size = 0;               ///< Wolfe's point x = sum_t near_weights[t] w[near_points[t]]
-                                   ///< where the origin was outside or on the boundary (0: none)
+  std::vector<int> inner;        ///< Inside: the EPA polytope's vertices in insertion order
+  std::array<int, 7> simplex{};  ///< Outside: the simplex of W that orients the facets
+  std::array<int, 6> facet{};    ///< Outside: the facet that gave Q^
+  int near_size = 0;             ///< Wolfe's point x = sum_t near_weights[t] w[near_points[t]]
+                                 ///< where the origin was outside or on the boundary (0: none)
   std::array<int, 7> near_points{};
   std::array<double, 7> near_weights{};
-  struct Cone {                    ///< w_i + sum_k lam[k] (g_k - w_i) dropped row i
-    int size = 0;                  ///< 0: not tested; -1: tested and kept
+  struct Cone {    ///< w_i + sum_k lam[k] (g_k - w_i) dropped row i
+    int size = 0;  ///< 0: not tested; -1: tested and kept
     std::array<int, 6> gen{};
     std::array<double, 6> lam{};
   };
-  std::vector<Cone> cones;         ///< Outside: one per row
+  std::vector<Cone> cones;  ///< Outside: one per row
 };
 
 /// Method::Auto computes the signed quality of wrench sets larger than this with qhull when the

@@ -28,7 +28,8 @@ bool norm_in_range(const Eigen::Map<const Vec3>& v) {
 void validate_mu(double mu) {
   if (!std::isfinite(mu) || mu < 0.0 || mu > kMaxMagnitude) {
     std::ostringstream s;
-    s << "mu: friction coefficients must be finite, >= 0 and <= " << kMaxMagnitude << ", got " << mu;
+    s << "mu: friction coefficients must be finite, >= 0 and <= " << kMaxMagnitude << ", got "
+      << mu;
     fail(s.str());
   }
 }
@@ -110,10 +111,8 @@ void fill_wrenches(const double* contacts, const double* normals, const double* 
   for (Index i = 0; i < m; ++i) {
     const Vec3 n = Eigen::Map<const Vec3>(normals + 3 * i).normalized();
     Vec3 t1, t2;
-    if (tangents)
-      tangent_frame(n, Eigen::Map<const Vec3>(tangents + 3 * i), t1, t2);
-    else
-      tangent_frame(n, default_tangent(n), t1, t2);
+    if (tangents) tangent_frame(n, Eigen::Map<const Vec3>(tangents + 3 * i), t1, t2);
+    else tangent_frame(n, default_tangent(n), t1, t2);
     const Vec3 r = options.torque_scale * (Eigen::Map<const Vec3>(contacts + 3 * i) - center);
     for (int j = 0; j < l; ++j) {
       const Vec3 f = cone_edge(n, t1, t2, mu, j, l);

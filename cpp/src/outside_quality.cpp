@@ -97,8 +97,7 @@ bool wrap_facet(const Wrenches& w, const Vec6& x, double check, double thin,
 // Step 2: true if some y in w_i + cone{w_k - w_i, x - w_i} has |y| < radius (w_i then lies on
 // no facet with offset <= -radius). Lawson-Hanson active-set NNLS for min |w_i + D lambda|,
 // lambda >= 0, stopped as soon as an iterate is short enough; false also where it gives up.
-bool excluded(const Wrenches& w, Index i, const Vec6& x, double radius,
-              WarmStart::Cone* proof) {
+bool excluded(const Wrenches& w, Index i, const Vec6& x, double radius, WarmStart::Cone* proof) {
   const Index n = w.rows();
   const Vec6 wi = w.row(i).transpose();
   const auto gen = [&](Index k) -> Vec6 { return (k == n ? x : Vec6(w.row(k).transpose())) - wi; };
@@ -248,8 +247,8 @@ bool certified_facet(const Polytope6& poly, const Wrenches& w, const std::array<
 
 }  // namespace
 
-bool outside_min_offset(Polytope6& poly, const Wrenches& w, const Vec6& x, double scale,
-                        double& q, int& facets, const WarmStart* hint, WarmStart* record) {
+bool outside_min_offset(Polytope6& poly, const Wrenches& w, const Vec6& x, double scale, double& q,
+                        int& facets, const WarmStart* hint, WarmStart* record) {
   const Index n = w.rows();
   const double check = kCheckRel * scale;
   const double thin = thin_threshold(n, scale);

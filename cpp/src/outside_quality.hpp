@@ -14,8 +14,7 @@ namespace fgrasp::detail {
 /// where it cannot certify an answer (the caller builds the full hull). `hint` (Outside, same
 /// rows) starts from a nearby call's certificates, `record` gets this call's. Throws only
 /// std::bad_alloc.
-bool outside_min_offset(Polytope6& poly, const Wrenches& w, const Vec6& x, double scale,
-                        double& q, int& facets, const WarmStart* hint = nullptr,
-                        WarmStart* record = nullptr);
+bool outside_min_offset(Polytope6& poly, const Wrenches& w, const Vec6& x, double scale, double& q,
+                        int& facets, const WarmStart* hint = nullptr, WarmStart* record = nullptr);
 
 }  // namespace fgrasp::detail

@@ -16,16 +16,19 @@ void ridge_keys(const std::array<int, 6>& v, std::uint64_t* keys) {
     s[a] = lo;
     s[b] = hi;
   };
+  // clang-format off: one line per layer of the 12-comparator network for 6 inputs
   cswap(0, 5); cswap(1, 3); cswap(2, 4);
   cswap(1, 2); cswap(3, 4);
   cswap(0, 3); cswap(2, 5);
   cswap(0, 1); cswap(2, 3); cswap(4, 5);
   cswap(1, 2); cswap(3, 4);
+  // clang-format on
   std::uint64_t prefix[7], suffix[7];
   prefix[0] = 0;
   for (int t = 0; t < 6; ++t) prefix[t + 1] = prefix[t] << 12 | (s[t] >> 3);
   suffix[6] = 0;
-  for (int t = 5, shift = 0; t >= 0; --t, shift += 12) suffix[t] = suffix[t + 1] | (s[t] >> 3) << shift;
+  for (int t = 5, shift = 0; t >= 0; --t, shift += 12)
+    suffix[t] = suffix[t + 1] | (s[t] >> 3) << shift;
   for (int t = 0; t < 6; ++t) keys[s[t] & 7] = prefix[t] << (12 * (5 - t)) | suffix[t + 1];
 }
 constexpr Index kMaxPoints = 4095;  // what the 12-bit ridge keys can name

@@ -23,7 +23,7 @@ class Polytope6 {
     std::array<int, 6> v;   ///< vertex (point) indices
     std::array<int, 6> nb;  ///< nb[k]: the facet across the ridge opposite v[k]
     double normal[6];
-    double offset;          ///< lambda_f: <normal, x> = offset on the facet
+    double offset;  ///< lambda_f: <normal, x> = offset on the facet
     bool alive;
   };
   enum class Insert { Added, Inside, Broken };
@@ -31,8 +31,7 @@ class Polytope6 {
   /// Starts from the simplex of the 7 given points. Returns false if it is too thin
   /// (see kMinPivotRatio) or the arguments are out of range. `min_height` gets the smallest
   /// distance of a simplex vertex from the hyperplane of the opposite facet.
-  bool reset(const double* points, Index count, const int* simplex, double eps,
-             double& min_height);
+  bool reset(const double* points, Index count, const int* simplex, double eps, double& min_height);
 
   /// Adds point p: removes the facets it is beyond (by more than eps, found by scanning all
   /// facets) and cones the horizon.
@@ -89,7 +88,7 @@ class Polytope6 {
   std::vector<int> free_;
   std::vector<char> visible_mark_;
   std::vector<int> visible_;
-  std::vector<double> dist_;            // distance of the point being added, per facet
+  std::vector<double> dist_;  // distance of the point being added, per facet
   std::vector<int> new_facets_;
   // Ridge matching: open addressing keyed by the packed ridge, stamped per insertion.
   // One 16-byte slot per entry (key, code and stamp together: one cache line per probe).
@@ -101,10 +100,10 @@ class Polytope6 {
   std::vector<Slot> table_;
   unsigned stamp_ = 0;
   int table_shift_ = 58;
-  int pending_ = 0;                     // ridges seen once so far
+  int pending_ = 0;  // ridges seen once so far
   // Quickhull outside sets: a singly linked list of points per facet.
   std::vector<int> outside_head_, next_point_;
-  std::vector<char> is_vertex_;         // build_hull's work buffers, kept to reuse their memory
+  std::vector<char> is_vertex_;  // build_hull's work buffers, kept to reuse their memory
   std::vector<int> orphans_;
   std::vector<int> vertices_;
   int alive_ = 0;

@@ -64,9 +64,9 @@ class QhullRun {
 
 // The affine hull of W: which principal directions of the centred set are missing.
 struct AffineAnalysis {
-  bool flat = false;        // some direction has singular value <= kRankRelTol * largest
-  double flat_offset = 0;   // dist(0, aff W) along the missing directions
-  double thin_offset = 0;   // |<mean, v>| along the thinnest direction v alone
+  bool flat = false;       // some direction has singular value <= kRankRelTol * largest
+  double flat_offset = 0;  // dist(0, aff W) along the missing directions
+  double thin_offset = 0;  // |<mean, v>| along the thinnest direction v alone
 };
 
 AffineAnalysis analyse_affine_hull(const Wrenches& w) {

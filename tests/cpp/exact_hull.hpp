@@ -16,9 +16,9 @@ using Hull = CGAL::Convex_hull_d<Kernel>;
 using PointD = Kernel::Point_d;
 
 struct Oracle {
-  int dimension;          // affine dimension of conv W
+  int dimension;            // affine dimension of conv W
   CGAL::Bounded_side side;  // where the origin lies (for full-dimensional hulls)
-  double signed_quality;  // min over facets of the signed distance, if full-dimensional
+  double signed_quality;    // min over facets of the signed distance, if full-dimensional
 };
 
 inline Oracle exact_oracle(const Wrenches& w) {

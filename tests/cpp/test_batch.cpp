@@ -87,7 +87,7 @@ TEST_CASE("an empty batch gives an empty result; a bad grasp names itself") {
   REQUIRE(quality_batch(empty, {0.5}, {}, Want::Quality, out));
   REQUIRE(out.rows() == 0);
   Batch b = random_batch(5, 3, 33);
-  b.normals[3 * (3 * 4 + 1) + 0] = b.normals[3 * (3 * 4 + 1) + 1] = b.normals[3 * (3 * 4 + 1) + 2] = 0;
+  for (int k = 0; k < 3; ++k) b.normals[3 * (3 * 4 + 1) + k] = 0;
   try {
     quality_batch(b.view(3), {0.5}, {}, Want::Quality, out);
     FAIL("no exception");

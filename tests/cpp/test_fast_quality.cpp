@@ -42,7 +42,6 @@ struct Tally {
   std::vector<std::string> failures;
 };
 
-
 // Compares every fast method and want with the qhull oracle on one case.
 void compare(const Case& c, Tally& t) {
   const Wrenches w = wrench_points(c.grasp, c.mu, c.options);
@@ -160,9 +159,9 @@ Case exact_case(std::mt19937_64& rng, int m) {
 }  // namespace
 
 // (contacts, edges) pairs: every m in 2..6 and l in 4..16, weighted away from the costly hulls.
-const int kShapes[][2] = {{2, 8}, {2, 16}, {3, 4},  {3, 6}, {3, 8}, {3, 8}, {3, 12}, {3, 16},
-                          {4, 4}, {4, 6},  {4, 8},  {4, 12}, {5, 4}, {5, 6}, {5, 8}, {6, 4},
-                          {6, 6}, {6, 8}};
+const int kShapes[][2] = {{2, 8},  {2, 16}, {3, 4}, {3, 6}, {3, 8}, {3, 8},
+                          {3, 12}, {3, 16}, {4, 4}, {4, 6}, {4, 8}, {4, 12},
+                          {5, 4},  {5, 6},  {5, 8}, {6, 4}, {6, 6}, {6, 8}};
 
 TEST_CASE("fast path = qhull on random D(2) grasps, 2-6 contacts, l = 4..16") {
   std::mt19937_64 rng(301);
@@ -296,8 +295,8 @@ TEST_CASE("the local hull gives Q^ outside force closure as qhull does, -|x| at 
   CHECK(at_nearest > 100);
   CHECK(alone > 100);
   CHECK(local > 100);
-  WARN("facet at the nearest point " << at_nearest << ", facet alone " << alone
-                                     << ", local hull " << local << ", full hull " << full);
+  WARN("facet at the nearest point " << at_nearest << ", facet alone " << alone << ", local hull "
+                                     << local << ", full hull " << full);
 }
 
 namespace {
@@ -351,9 +350,10 @@ TEST_CASE("warm starts give the cold answers on finite-difference neighbours") {
       }
     }
   }
-  INFO("hints: none " << hinted[WarmStart::Kind::None] << ", inside " << hinted[WarmStart::Kind::Inside]
-                      << ", outside " << hinted[WarmStart::Kind::Outside] << "; bit-identical "
-                      << bitwise << " of " << compared);
+  INFO("hints: none " << hinted[WarmStart::Kind::None] << ", inside "
+                      << hinted[WarmStart::Kind::Inside] << ", outside "
+                      << hinted[WarmStart::Kind::Outside] << "; bit-identical " << bitwise << " of "
+                      << compared);
   CHECK(hinted[WarmStart::Kind::Inside] > 150);
   CHECK(hinted[WarmStart::Kind::Outside] > 200);
   CHECK(bitwise >= compared - compared / 1000);
@@ -380,11 +380,8 @@ TEST_CASE("a hint that does not fit changes nothing") {
         for (auto& c : bad.cones)
           if (c.size > 0) c.lam[0] = -1.0;
         break;
-      case 3:
-        bad.rows = 23;
-        break;
-      default:
-        break;
+      case 3: bad.rows = 23; break;
+      default: break;
     }
     const auto cold = fast_quality(w, Want::Signed, layout);
     const auto warm = fast_quality(w, Want::Signed, layout, 4095, &bad, &other);
@@ -394,7 +391,8 @@ TEST_CASE("a hint that does not fit changes nothing") {
   }
 }
 
-TEST_CASE("batches of near-identical runs (group) give the ungrouped values, for any thread count") {
+TEST_CASE(
+    "batches of near-identical runs (group) give the ungrouped values, for any thread count") {
   std::mt19937_64 rng(323);
   std::vector<double> contacts, normals;
   const int bases = 60, group = 7, m = 3;

@@ -1,7 +1,7 @@
+#include <unistd.h>
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <random>
-#include <unistd.h>
 
 #include <Eigen/Geometry>
 

@@ -22,8 +22,8 @@ struct GraspBatchView {
 struct BatchOptions {
   WrenchOptions wrench;
   Method method = Method::Auto;
-  int threads = 0;     ///< OpenMP threads; <= 0: OpenMP's default
-  Index chunk = 2048;  ///< grasps between two calls of the interrupt poll
+  int threads = 0;            ///< OpenMP threads; <= 0: OpenMP's default
+  Index chunk = 2048;         ///< grasps between two calls of the interrupt poll
   bool mu_per_grasp = false;  ///< mus holds one value per grasp (N); out is then N x 1
   /// Grasps come in runs of this many near-identical ones (finite-difference stencils: the
   /// grasp, then its neighbours): within a run, each grasp's evaluation (per friction value)

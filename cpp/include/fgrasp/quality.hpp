@@ -7,22 +7,22 @@ namespace fgrasp {
 
 /// What the hull computation met.
 enum class HullStatus {
-  Full,        ///< a full-dimensional hull from qhull's fast options ("Q0")
-  Retried,     ///< qhull's fast options hit a precision error; the merged default options worked
-  Flat,        ///< the wrench set spans less than R^6: no interior
-  Failed,      ///< qhull failed with every option set: flat along its thinnest direction
+  Full,     ///< a full-dimensional hull from qhull's fast options ("Q0")
+  Retried,  ///< qhull's fast options hit a precision error; the merged default options worked
+  Flat,     ///< the wrench set spans less than R^6: no interior
+  Failed,   ///< qhull failed with every option set: flat along its thinnest direction
 };
 
 /// Which computation produced a QualityResult (the fast path's certificates, or qhull).
 enum class Solver {
-  Qhull,     ///< quality_qhull (Method::Qhull, or the fast path's fallback)
-  Flat,      ///< fewer than 7 wrenches or at most two contacts: no interior, Q = 0
-  PairTest,  ///< the contact-pair hyperplane through the origin supports W: Q = 0
-  MinNorm,   ///< the minimum-norm point of conv W gave a separating direction: Q = 0
-  Epa,       ///< the expanding polytope certified the facet nearest the origin
-  Hull,      ///< the fast path's own certified 6-D hull gave Q^ = min_j lambda_j
-  LocalHull, ///< origin outside: a certified facet and the hull of the points that could lie on
-             ///< a lower one gave Q^, without the full hull
+  Qhull,      ///< quality_qhull (Method::Qhull, or the fast path's fallback)
+  Flat,       ///< fewer than 7 wrenches or at most two contacts: no interior, Q = 0
+  PairTest,   ///< the contact-pair hyperplane through the origin supports W: Q = 0
+  MinNorm,    ///< the minimum-norm point of conv W gave a separating direction: Q = 0
+  Epa,        ///< the expanding polytope certified the facet nearest the origin
+  Hull,       ///< the fast path's own certified 6-D hull gave Q^ = min_j lambda_j
+  LocalHull,  ///< origin outside: a certified facet and the hull of the points that could lie on
+              ///< a lower one gave Q^, without the full hull
 };
 
 /// A short name of a solver ("qhull", "flat", "pair", "min-norm", "epa", "hull",
@@ -61,9 +61,9 @@ enum class Method {
 /// What a caller needs from a wrench set; the fast path stops as early as that allows.
 /// The fields of the QualityResult that evaluate() fills, for every method alike:
 enum class Want {
-  Quality,      ///< Q and force_closed; signed_quality = quality (Q^ itself is not computed)
-  Signed,       ///< Q^, Q and force_closed
-  ForceClosure, ///< only whether Q > 0: force_closed, and quality = signed_quality = 1 / 0
+  Quality,       ///< Q and force_closed; signed_quality = quality (Q^ itself is not computed)
+  Signed,        ///< Q^, Q and force_closed
+  ForceClosure,  ///< only whether Q > 0: force_closed, and quality = signed_quality = 1 / 0
 };
 
 /// How a wrench set was built, when the caller knows it: contact-major rows, `edges` rows per

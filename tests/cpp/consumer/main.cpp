@@ -27,8 +27,8 @@ int main() {
   MatrixRM out;
   quality_batch(batch, {mu}, options, Want::Quality, out);
 
-  std::printf("Q_0.6: %.17g (%s), qhull %.17g, batch %.17g\n", fast.quality,
-              to_string(fast.solver), ref.quality, out(0, 0));
+  std::printf("Q_0.6: %.17g (%s), qhull %.17g, batch %.17g\n", fast.quality, to_string(fast.solver),
+              ref.quality, out(0, 0));
   const bool ok = fast.force_closed && std::abs(fast.quality - expected) <= 1e-12 &&
                   std::abs(ref.quality - expected) <= 1e-9 && out(0, 0) == fast.quality;
   if (!ok) std::printf("expected %.17g from every path\n", expected);
