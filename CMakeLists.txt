@@ -79,7 +79,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/fgraspConfig.cmake
   DESTINATION ${FGRASP_CMAKE_DIR} COMPONENT dev)
 
 if(BUILD_PYTHON_BINDINGS)
-  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(Python 3.10 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
   pybind11_add_module(_core MODULE
     cpp/bindings/module.cpp
@@ -87,6 +87,8 @@ if(BUILD_PYTHON_BINDINGS)
     cpp/bindings/sampling.cpp
   )
   target_link_libraries(_core PRIVATE fgrasp_core)
+  # The version has one home, project() above; pyproject.toml reads it from there too.
+  target_compile_definitions(_core PRIVATE FGRASP_VERSION="${PROJECT_VERSION}")
   install(TARGETS _core LIBRARY DESTINATION fgrasp COMPONENT python)
 endif()
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Everything fgrasp needs on a fresh Debian machine: system libraries, a virtual environment in
-# .venv with the Python dependencies, and fgrasp built and installed into it. Idempotent: a
-# second run only rebuilds what changed.
+# .venv with the Python dependencies (optional ones included), and fgrasp built as a wheel
+# (build/dist) and installed into it. Idempotent: a second run only rebuilds what changed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -18,11 +18,12 @@ if [ ! -x .venv/bin/python ]; then
   echo "fgrasp setup: creating .venv"
   "$python" -m venv .venv
 fi
+pip=(.venv/bin/python -m pip -q --disable-pip-version-check)
 echo "fgrasp setup: Python dependencies"
-.venv/bin/python -m pip install -q --disable-pip-version-check \
-  "scikit-build-core>=0.10" "pybind11>=2.12" cmake ninja \
-  "numpy>=1.22" "scipy>=1.9" "matplotlib>=3.5" "tqdm>=4.60" "pytest>=7"
+# Build tools, the runtime and optional dependencies, and the tools of tools/test.sh.
+"${pip[@]}" install -r tools/requirements-dev.txt
 echo "fgrasp setup: building and installing fgrasp"
-.venv/bin/python -m pip install -q --disable-pip-version-check --no-build-isolation \
-  -Cbuild-dir=build/venv .
+rm -rf build/dist
+"${pip[@]}" wheel --no-deps --no-build-isolation -Cbuild-dir=build/venv -w build/dist .
+"${pip[@]}" install --force-reinstall --no-deps build/dist/fgrasp-*.whl
 echo "fgrasp setup: done (.venv/bin/fgrasp)"

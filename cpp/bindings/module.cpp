@@ -8,6 +8,7 @@ void define_sampling(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "fgrasp compiled core: wrench points and the L1 grasp quality (use the fgrasp package)";
+  m.attr("__version__") = FGRASP_VERSION;
   define_quality(m);
   define_sampling(m);
 }

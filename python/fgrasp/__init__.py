@@ -7,6 +7,7 @@ synthesis live in the subpackages `fgrasp.surfaces`, `fgrasp.synthesis` and `fgr
 ``docs/architecture.md`` shows how the parts fit.
 """
 
+from fgrasp import _core
 from fgrasp.constants import MAX_MAGNITUDE, QUALITY_REL_TOL
 from fgrasp.contact_surface import ContactSurface
 from fgrasp.options import QualityOptions
@@ -37,4 +38,4 @@ __all__ = [
     "QUALITY_REL_TOL",
     "MAX_MAGNITUDE",
 ]
-__version__ = "0.1.0"
+__version__: str = _core.__version__

@@ -3,6 +3,7 @@
 import numpy as np
 import numpy.typing as npt
 
+__version__: str
 QUALITY_REL_TOL: float
 MAX_MAGNITUDE: float
 

@@ -318,3 +318,14 @@ def thresholds(v: npt.ArrayLike, name: str) -> np.ndarray:
     if np.any(np.isnan(arr)):
         raise ValueError(f"{name}: expected numbers, got NaN")
     return arr
+
+
+def threshold_grid(q_min: npt.ArrayLike, s_max: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """The thresholds ``q_min`` and ``s_max`` broadcast against each other."""
+    qm, sm = thresholds(q_min, "q_min"), thresholds(s_max, "s_max")
+    try:
+        return np.broadcast_arrays(qm, sm)
+    except ValueError:
+        raise ValueError(
+            f"q_min, s_max: expected shapes that broadcast, got {qm.shape} and {sm.shape}"
+        ) from None

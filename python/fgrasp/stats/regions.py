@@ -114,14 +114,7 @@ def region_probability(
     """
     a = v.concentrations(alpha, 3)
     u, w = v.triangle_edges(e1, e2)
-    qm = v.thresholds(q_min, "q_min")
-    sm = v.thresholds(s_max, "s_max")
-    try:
-        qb, sb = np.broadcast_arrays(qm, sm)
-    except ValueError:
-        raise ValueError(
-            f"q_min, s_max: shapes {qm.shape} and {sm.shape} do not broadcast"
-        ) from None
+    qb, sb = v.threshold_grid(q_min, s_max)
     minv = np.linalg.inv(np.column_stack([u, w]))
     tri = [(0.0, 0.0), (float(u[0]), float(u[1])), (float(w[0]), float(w[1]))]
     out = np.empty(qb.shape)
@@ -160,14 +153,7 @@ def observed_frequency(
         thresholds that do not broadcast.
     """
     qa, sa = v.point_pairs(q, s)
-    qm = v.thresholds(q_min, "q_min")
-    sm = v.thresholds(s_max, "s_max")
-    try:
-        qb, sb = np.broadcast_arrays(qm, sm)
-    except ValueError:
-        raise ValueError(
-            f"q_min, s_max: shapes {qm.shape} and {sm.shape} do not broadcast"
-        ) from None
+    qb, sb = v.threshold_grid(q_min, s_max)
     out = np.empty(qb.shape)
     for idx in np.ndindex(qb.shape):
         out[idx] = np.count_nonzero((qa >= qb[idx]) & (sa <= sb[idx])) / qa.size

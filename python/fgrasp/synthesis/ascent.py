@@ -180,6 +180,17 @@ def gradient_ascent(
     -------
     AscentResult
     """
+    return ascend_objective(
+        objective, coords, surface, steps, delta, h, rule, scheme, return_trajectory,
+        return_values, progress,
+    )  # fmt: skip
+
+
+def ascend_objective(
+    objective, coords, surface, steps, delta, h, rule, scheme, return_trajectory, return_values,
+    progress,
+) -> AscentResult:  # fmt: skip
+    """`gradient_ascent` with positional arguments, for the procedures built on it."""
     domain = surface if surface is not None else PARAMETER_DOMAIN
     x = check_coordinates(domain, coords)
     steps, delta, h = check_ascent(steps, delta, h, rule, scheme)

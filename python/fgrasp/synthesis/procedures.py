@@ -13,7 +13,7 @@ from fgrasp._progress import progress_bar
 from fgrasp.constants import FD_STEP, MU, SENSITIVITY_A, SENSITIVITY_B, SENSITIVITY_N
 from fgrasp.contact_surface import ContactSurface, check_surface
 from fgrasp.options import QualityOptions
-from fgrasp.synthesis.ascent import AscentResult, check_ascent, gradient_ascent, pack, run_ascent
+from fgrasp.synthesis.ascent import AscentResult, ascend_objective, check_ascent, pack, run_ascent
 from fgrasp.synthesis.gradients import check_coordinates
 from fgrasp.synthesis.objectives import H, SignedQuality
 
@@ -58,19 +58,8 @@ def ascend(
     """
     surface = check_surface(surface)
     objective = SignedQuality(surface, v.friction(mu), options or QualityOptions(), threads)
-    return gradient_ascent(
-        objective,
-        coords,
-        steps=steps,
-        delta=delta,
-        h=h,
-        rule=rule,
-        scheme=scheme,
-        surface=surface,
-        return_trajectory=return_trajectory,
-        return_values=return_values,
-        progress=progress,
-    )
+    settings = (steps, delta, h, rule, scheme, return_trajectory, return_values, progress)
+    return ascend_objective(objective, coords, surface, *settings)
 
 
 def ascend_phi(
@@ -120,19 +109,8 @@ def ascend_phi(
     objective = functools.partial(
         H, surface, mu=mu, a=a, b=b, n=n, options=options, threads=threads
     )
-    return gradient_ascent(
-        objective,
-        coords,
-        steps=steps,
-        delta=delta,
-        h=h,
-        rule=rule,
-        scheme=scheme,
-        surface=surface,
-        return_trajectory=return_trajectory,
-        return_values=return_values,
-        progress=progress,
-    )
+    settings = (steps, delta, h, rule, scheme, return_trajectory, return_values, progress)
+    return ascend_objective(objective, coords, surface, *settings)
 
 
 def friction_schedule(mu_start: float = 1.0, mu_end: float = 0.2, N: int = 50) -> np.ndarray:
