@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import warnings
 
 from fgrasp.experiments import EXPERIMENTS
 
@@ -61,13 +62,14 @@ def main(argv: list[str] | None = None) -> int:
         key, sep, value = item.partition("=")
         name, dot, param = key.partition(".")
         if not (sep and dot and name and param):
-            parser.error(f"--set: expected NAME.KEY=VALUE, got {item!r}")
+            return _error(f"--set: expected NAME.KEY=VALUE, got {item!r}")
         try:
             overrides.setdefault(name, {})[param] = json.loads(value)
         except json.JSONDecodeError:
-            overrides.setdefault(name, {})[param] = value
+            overrides.setdefault(name, {})[param] = value  # a string, checked against the default
     if args.threads is not None and args.threads < 1:
-        parser.error("--threads: expected an integer >= 1")
+        return _error(f"--threads: expected an integer >= 1, got {args.threads}")
+    warnings.showwarning = _one_line_warning
     try:
         report = reproduce(
             scale=args.scale,
@@ -76,9 +78,10 @@ def main(argv: list[str] | None = None) -> int:
             seed=args.seed,
             threads=args.threads,
             overrides=overrides,
+            log=_notice,
         )
     except ValueError as e:
-        parser.error(str(e))
+        return _error(str(e))
     except KeyboardInterrupt:
         print(
             "\nfgrasp reproduce: interrupted; finished steps are cached, run again to resume",
@@ -87,6 +90,20 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     print(f"fgrasp reproduce: wrote {report} and {report.parent / 'results.json'}")
     return 0
+
+
+def _error(message: str) -> int:
+    """One line on stderr and the exit status of a usage error."""
+    print(f"fgrasp reproduce: error: {message}", file=sys.stderr)
+    return 2
+
+
+def _notice(message: str) -> None:
+    print(f"fgrasp reproduce: {message}", file=sys.stderr)
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    _notice(f"warning: {message}")
 
 
 if __name__ == "__main__":

@@ -6,15 +6,18 @@ import json
 import os
 import platform
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
+from fgrasp import _validate as v
 from fgrasp.experiments import EXPERIMENTS, by_name
 from fgrasp.experiments.base import (
     SCALES,
     Context,
     Experiment,
+    OutputLock,
     Result,
     atomic_write_text,
     cache_key,
@@ -64,6 +67,7 @@ def reproduce(
     threads: int | None = None,
     overrides: dict[str, dict] | None = None,
     progress: bool = True,
+    log: Callable[[str], None] | None = None,
 ) -> Path:
     """Run the experiments, reusing cached results, and write ``out/report.md`` and
     ``out/results.json``. Returns the report's path.
@@ -86,25 +90,64 @@ def reproduce(
         cache key includes them), e.g. ``{"fig3_sensitivity": {"count": 50000}}``.
     progress : bool
         Show progress bars (on stderr, when it is a terminal).
+    log : callable, optional
+        Receives one-line notices (e.g. that another run holds ``out`` and this one waits).
+
+    A damaged cache entry (truncated, empty, overwritten) is reported as a `CacheWarning` and
+    recomputed. Runs into one ``out`` take turns: the second waits for the first's lock and then
+    reads its results from the cache.
     """
-    if scale not in SCALES:
-        raise ValueError(f"scale: expected one of {SCALES}, got {scale!r}")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
+    v.choice(scale, "scale", SCALES)
+    seed = v.seed(seed)
     out = Path(out)
     plan = _order(only)
-    results: dict[str, Result] = {}
     params = {e.name: e.params(scale) for e in by_name().values()}
     for name, values in (overrides or {}).items():
         if name not in params:
-            raise ValueError(f"overrides: unknown experiment {name!r}")
+            raise v.fail("overrides", "the name of an experiment", name)
         unknown = set(values) - set(params[name])
         if unknown:
-            raise ValueError(
-                f"overrides: {name} has no parameter {sorted(unknown)[0]!r}; "
-                f"it has {', '.join(params[name])}"
+            raise v.fail(
+                "overrides",
+                f"a parameter of {name} ({', '.join(params[name])})",
+                sorted(unknown)[0],
             )
+        for key, value in values.items():
+            check_override(f"{name}.{key}", params[name][key], value)
         params[name] = {**params[name], **values}
+    with OutputLock(out, log):
+        return _run(plan, params, scale, out, seed, threads, progress)
+
+
+def check_override(key: str, default, value) -> None:
+    """An override must have the type of the parameter it replaces; counts stay >= 1.
+
+    Raises ValueError naming ``key`` and the expected type.
+    """
+    if isinstance(default, bool):
+        v.flag(value, key)
+    elif isinstance(default, int):
+        v.integer(value, key, 1)
+    elif isinstance(default, float):
+        v.real(value, key)
+    elif isinstance(default, str):
+        if not isinstance(value, str):
+            raise v.fail(key, "a string", value)
+    elif isinstance(default, list):
+        if not isinstance(value, list):
+            raise v.fail(key, "a list", value)
+        if default and value:
+            for i, item in enumerate(value):
+                check_override(f"{key}[{i}]", default[0], item)
+    elif isinstance(default, dict):
+        if not isinstance(value, dict) or set(value) - set(default):
+            raise v.fail(key, f"a mapping of some of {', '.join(default)}", value)
+        for sub, item in value.items():
+            check_override(f"{key}.{sub}", default[sub], item)
+
+
+def _run(plan, params, scale, out: Path, seed: int, threads, progress) -> Path:
+    results: dict[str, Result] = {}
     timings: dict[str, float] = {}
     ctx_holder: list[Context] = []
 

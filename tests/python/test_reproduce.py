@@ -3,9 +3,11 @@
 import json
 import subprocess
 import sys
+import warnings
 
 import pytest
 
+from fgrasp.experiments.base import CacheWarning
 from fgrasp.reproduce import reproduce
 
 TINY = {
@@ -135,3 +137,89 @@ def test_fig10_chains_resume_and_give_the_uninterrupted_result(tmp_path, monkeyp
         numbers[0]["experiments"]["fig10_algorithm1"]
         == numbers[1]["experiments"]["fig10_algorithm1"]
     )
+
+
+@pytest.mark.parametrize("damage", ["empty", "truncated", "garbage"])
+def test_a_damaged_cache_entry_is_reported_and_recomputed(tmp_path, damage):
+    only = ["fig2_stability"]
+    reproduce(out=tmp_path, only=only, overrides=TINY, progress=False)
+    first = (tmp_path / "results.json").read_text()
+    entry = next((tmp_path / "cache").glob("fig2_stability-*.npz"))
+    step = next((tmp_path / "cache").glob("fig2_stability-*/*.npz"))
+    for path in (entry, step):
+        data = path.read_bytes()
+        path.write_bytes(
+            {"empty": b"", "truncated": data[: len(data) // 2], "garbage": b"not an npz" * 10}[
+                damage
+            ]
+        )
+    with pytest.warns(CacheWarning) as caught:
+        text = reproduce(out=tmp_path, only=only, overrides=TINY, progress=False).read_text()
+    reported = {str(w.message).split()[2] for w in caught if w.category is CacheWarning}
+    assert reported == {str(entry), str(step)}
+    assert "computed in" in text
+    assert (tmp_path / "results.json").read_text() == first
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # healed: the next run reads the cache silently
+        assert (
+            "(from the cache)"
+            in reproduce(out=tmp_path, only=only, overrides=TINY, progress=False).read_text()
+        )
+
+
+def test_a_second_run_into_one_directory_waits_for_the_first(tmp_path):
+    from fgrasp.experiments.base import OutputLock
+
+    cmd = [
+        sys.executable,
+        "-m",
+        "fgrasp",
+        "reproduce",
+        "--out",
+        str(tmp_path),
+        "--only",
+        "fig2_stability",
+        "--set",
+        "fig2_stability.sets=2",
+        "--set",
+        "fig2_stability.per_set=60",
+        "--set",
+        "fig2_stability.mus=[0.0, 0.5, 1.0]",
+    ]
+    with OutputLock(tmp_path):  # a first run holds the directory
+        second = subprocess.Popen(cmd, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        line = second.stderr.readline()
+        assert "is in use by fgrasp reproduce (pid" in line and "waiting" in line
+        assert second.poll() is None  # still waiting
+    out, err = second.communicate(timeout=120)
+    assert second.returncode == 0, err
+    assert (tmp_path / "results.json").exists()
+
+
+@pytest.mark.parametrize(
+    "setting, key",
+    [
+        ("fig3_sensitivity.count=abc", "fig3_sensitivity.count"),
+        ("fig3_sensitivity.count=2.5", "fig3_sensitivity.count"),
+        ("fig3_sensitivity.count=NaN", "fig3_sensitivity.count"),
+        ("fig3_sensitivity.count=1e300", "fig3_sensitivity.count"),
+        ("fig3_sensitivity.count=0", "fig3_sensitivity.count"),
+        ("fig3_sensitivity.count=true", "fig3_sensitivity.count"),
+        ("fig3_sensitivity.mu=NaN", "fig3_sensitivity.mu"),
+        ('fig3_sensitivity.mu="x"', "fig3_sensitivity.mu"),
+        ("fig2_stability.mus=null", "fig2_stability.mus"),
+        ('fig2_stability.mus=[0.5, "a"]', "fig2_stability.mus[1]"),
+        ("fig2_stability.laws=uniform", "fig2_stability.laws"),
+        ("fig3_sensitivity", "--set"),
+    ],
+)
+def test_cli_rejects_a_malformed_setting_in_one_line(tmp_path, setting, key):
+    done = subprocess.run(
+        [sys.executable, "-m", "fgrasp", "reproduce", "--out", str(tmp_path), "--set", setting],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and key in lines[0] and "expected" in lines[0], done.stderr
+    assert not (tmp_path / "cache").exists()  # nothing ran

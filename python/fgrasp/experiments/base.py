@@ -9,10 +9,14 @@ experiments cache their own steps too (`Context.step`), so they resume mid-way.
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import json
 import os
 import tempfile
+import warnings
+import zipfile
+import zlib
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,6 +28,14 @@ from fgrasp._progress import progress_bar
 
 # Bump when a change to the code changes what an unchanged parameter set computes.
 CACHE_VERSION = 2
+
+# What reading a truncated, emptied or overwritten .npz can raise.
+_DAMAGED = (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, zlib.error)
+
+
+class CacheWarning(UserWarning):
+    """A cache entry of `fgrasp reproduce` was damaged and is recomputed."""
+
 
 SCALES = ("quick", "paper")
 
@@ -88,16 +100,75 @@ def save_result(path: Path, result: Result) -> None:
     _atomic_save_npz(path, arrays)
 
 
-def load_result(path: Path) -> Result | None:
+def read_npz(path: Path) -> dict[str, np.ndarray] | None:
+    """The arrays of a cache file; None if there is none, and None with a `CacheWarning` if it
+    is damaged (truncated, empty, not an npz): the caller then recomputes and overwrites it."""
     if not path.exists():
         return None
     try:
-        with np.load(path, allow_pickle=False) as z:
-            numbers = json.loads(str(z["__numbers__"]))
-            arrays = {k: z[k] for k in z.files if k != "__numbers__"}
-    except (OSError, ValueError, KeyError):
-        return None  # a damaged cache entry is recomputed
+        with open(path, "rb") as f, np.load(f, allow_pickle=False) as z:
+            return {k: z[k] for k in z.files}
+    except _DAMAGED as e:
+        reason = str(e).splitlines()[0] if str(e) else type(e).__name__
+        warnings.warn(
+            f"cache entry {path} is damaged ({reason}); recomputing it", CacheWarning, stacklevel=2
+        )
+        return None
+
+
+def load_result(path: Path) -> Result | None:
+    arrays = read_npz(path)
+    if arrays is None:
+        return None
+    try:
+        numbers = json.loads(str(arrays.pop("__numbers__")))
+    except (KeyError, ValueError):
+        warnings.warn(
+            f"cache entry {path} has no readable numbers; recomputing it",
+            CacheWarning,
+            stacklevel=2,
+        )
+        return None
     return Result(numbers, arrays)
+
+
+class OutputLock:
+    """An exclusive lock on an output directory, so that two runs into it do not both compute.
+
+    The second run waits for the first (saying so once, through ``notify``) and then finds its
+    results in the cache. The lock is an ``flock`` on ``OUT/.lock``, released when the process
+    ends, however it ends.
+    """
+
+    def __init__(self, out: Path, notify: Callable[[str], None] | None = None) -> None:
+        self.path = Path(out) / ".lock"
+        self.notify = notify
+        self._fd: int | None = None
+
+    def __enter__(self) -> OutputLock:
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as e:
+            raise ValueError(
+                f"out: cannot create the lock file {self.path} ({e.strerror})"
+            ) from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "another process"
+            if self.notify:
+                self.notify(f"{self.path.parent} is in use by {holder}; waiting for it to finish")
+            fcntl.flock(fd, fcntl.LOCK_EX)
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"fgrasp reproduce (pid {os.getpid()})".encode(), 0)
+        self._fd = fd
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._fd is not None:
+            os.close(self._fd)  # closing releases the flock
+            self._fd = None
 
 
 class Context:
@@ -135,12 +206,9 @@ class Context:
         """Run ``fn`` once: its arrays are cached under ``key`` within the running experiment."""
         assert self._step_dir is not None, "step() is only valid inside an experiment's run"
         path = self._step_dir / f"{key}.npz"
-        if path.exists():
-            try:
-                with np.load(path, allow_pickle=False) as z:
-                    return {k: z[k] for k in z.files}
-            except (OSError, ValueError):
-                pass
+        cached = read_npz(path)
+        if cached is not None:
+            return cached
         arrays = fn()
         _atomic_save_npz(path, arrays)
         return arrays

@@ -91,11 +91,16 @@ def evaluate_points(objective: Objective, points: np.ndarray) -> np.ndarray:
     """
     G, P = points.shape[:2]
     flat = points.reshape(G * P, *points.shape[2:])
-    if getattr(objective, "accepts_similar", False):
-        values = objective(flat, similar=P)
-    else:
-        values = objective(flat)
-    values = np.asarray(values, dtype=float)
+    try:
+        if getattr(objective, "accepts_similar", False):
+            values = objective(flat, similar=P)
+        else:
+            values = objective(flat)
+        values = np.asarray(values, dtype=float)
+    except ValueError:
+        raise  # fgrasp's own errors (and the objective's) already name what they are about
+    except Exception as e:  # a user function: name it, keep the original as the cause
+        raise ValueError(f"objective: the function raised {type(e).__name__}: {e}") from e
     if values.shape != (G * P,):
         raise v.fail(
             "objective",
