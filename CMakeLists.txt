@@ -34,6 +34,7 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 add_library(fgrasp_core STATIC
+  cpp/src/affine_hull.cpp
   cpp/src/cone.cpp
   cpp/src/grasp.cpp
   cpp/src/quality_qhull.cpp

@@ -1,9 +1,6 @@
 #pragma once
 // Private to the fast quality path: the certificate slacks and the checks shared by the
 // expanding polytope (fast_quality.cpp), the full hull and the local hull (outside_quality.cpp).
-#include <cmath>
-
-#include "fgrasp/tolerance.hpp"
 #include "fgrasp/types.hpp"
 #include "polytope6.hpp"
 
@@ -19,13 +16,16 @@ inline constexpr double kOriginRel = 1e-14;    // the minimum-norm point has rea
 /// max(1, max_i |w_i|): the scale every slack is relative to.
 double wrench_scale(const Wrenches& w);
 
-/// Simplices (or affine bases) of n points of W thinner than this are left to quality_qhull:
-/// it calls W flat when a singular value of the centred set is <= kRankRelTol times the largest,
-/// and a simplex with smallest height h has every singular value >= h / 12 while the largest is
-/// <= 2 sqrt(n) max|w|.
-inline double thin_threshold(Index n, double scale) {
-  return 36.0 * std::sqrt(static_cast<double>(n)) * kRankRelTol * scale;
-}
+/// Simplices (or affine bases) of points of W thinner than thin_threshold are left to
+/// quality_qhull, and so are signed sets with two distinct rows closer than it. A plane through a
+/// simplex of smallest height h tilts by up to ~1e-16 max|w| / h under rounding, which stays
+/// within the 1e-9 the fast path promises only for h above ~1e-7 max|w|. That is also far above
+/// the rank band (tolerance.hpp): a simplex of smallest height h is at least h / 6 wide along
+/// every direction, so some wrench lies h / 12 from the centroid along it, and W is not flat.
+inline constexpr double kThinRel = 2e-7;
+
+/// kThinRel * scale.
+inline double thin_threshold(double scale) { return kThinRel * scale; }
 
 /// Greedy completion of an affinely independent set s[0..size) of rows of w to 7 points: each
 /// step adds the point farthest from the current affine hull. Returns the last (smallest)

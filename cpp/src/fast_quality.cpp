@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "affine_hull.hpp"
 #include "certificates.hpp"
 #include "fgrasp/tolerance.hpp"
 #include "min_norm_point.hpp"
@@ -96,7 +97,7 @@ bool hull_min_offset(detail::Polytope6& poly, const Wrenches& w, const detail::M
   int s[7] = {far};
   if (!(extend_simplex(w, s, 1) > 0.0)) return false;
   // Thinner simplices go to qhull, which decides whether W is flat (thin_threshold).
-  const double thin = detail::thin_threshold(n, scale);
+  const double thin = detail::thin_threshold(scale);
   double min_height = 0.0;
   if (!poly.reset(w.data(), n, s, kVisibleRel * scale, min_height) || !(min_height > thin))
     return false;
@@ -140,7 +141,7 @@ bool warm_min_offset(detail::Polytope6& poly, const Wrenches& w, const WarmStart
   const Vec6 x = near.x;
   double min_height = 0.0;
   if (!poly.reset(w.data(), n, hint.simplex.data(), kVisibleRel * scale, min_height) ||
-      !(min_height > detail::thin_threshold(n, scale)))
+      !(min_height > detail::thin_threshold(scale)))
     return false;
   return detail::outside_min_offset(poly, w, x, scale, q, facets, &hint, nullptr);
 }
@@ -218,14 +219,16 @@ std::optional<QualityResult> fast_quality(const Wrenches& w, Want want, const Co
     return r;
   }
   thread_local detail::Polytope6 poly;
-  // Below this Q, quality_qhull might call W flat (a ball of radius Q in conv W makes every
-  // singular value >= sqrt(2) Q; the largest is <= 2 sqrt(n) max|w|): let it decide.
-  const double flat_guard = 1.5 * std::sqrt(2.0 * n) * kRankRelTol * scale;
+  // Below this Q, quality_qhull might call W flat: let it decide. A ball of radius Q about the
+  // origin in conv W makes W at least 2 Q wide along every direction, so some wrench lies Q from
+  // the centroid along it, and Q above the rank band (with a margin for rounding) proves W is not
+  // flat (tolerance.hpp).
+  const double flat_guard = 2.0 * kRankRelTol * scale;
   // The EPA from poly (reset on W around the origin); nullopt where it breaks or where it proves
   // Q^ <= band (set `outside`: the caller goes on).
   bool outside = false;
   const auto epa = [&]() -> std::optional<QualityResult> {
-    const EpaOutcome e = expand(poly, w, kConvergeRel * scale, detail::thin_threshold(n, scale),
+    const EpaOutcome e = expand(poly, w, kConvergeRel * scale, detail::thin_threshold(scale),
                                 want == Want::ForceClosure, std::max(band, flat_guard));
     if (e.kind == EpaOutcome::Kind::Broken) return std::nullopt;
     if (e.kind == EpaOutcome::Kind::Converged && !(e.lambda > band)) {
@@ -246,6 +249,14 @@ std::optional<QualityResult> fast_quality(const Wrenches& w, Want want, const Co
   // conv W, so Q^ >= -dist(0, conv W) >= -|x|: with |x| <= band the origin is on the boundary
   // up to the band and Q^ snaps to 0 (on the Q^ = 0 plateau of a pair hyperplane through the
   // origin, about a third of Algorithm 1's evaluations). Otherwise the hull decides.
+  // Two distinct rows closer than the thin threshold (a nearly collapsed cone, nearly repeated
+  // contacts) may carry facets through thin simplices, which the hulls below cannot build and
+  // their certificates cannot see: Q^ outside is then left to quality_qhull.
+  int close = -1;  // not yet known
+  const auto has_close_rows = [&] {
+    if (close < 0) close = detail::has_close_rows(w, detail::thin_threshold(scale));
+    return close == 1;
+  };
   const auto signed_outside = [&](Solver bound) -> std::optional<QualityResult> {
     // From a nearby set's active set if there is one (the same point, in fewer steps).
     const bool warm = hint && hint->near_size > 0;
@@ -257,7 +268,7 @@ std::optional<QualityResult> fast_quality(const Wrenches& w, Want want, const Co
       std::copy(near.weights, near.weights + near.size, record->near_weights.begin());
     }
     if (near.x.norm() <= band) return snap_quality(0.0, band, bound, 0);
-    if (n > max_hull_points) return std::nullopt;
+    if (n > max_hull_points || has_close_rows()) return std::nullopt;
     double q = 0.0;
     int facets = 0;
     Solver solver = Solver::Hull;
@@ -266,7 +277,8 @@ std::optional<QualityResult> fast_quality(const Wrenches& w, Want want, const Co
   };
 
   // Warm starts (see WarmStart): tried first, the cold search below wherever they fail.
-  if (hint && hint->kind == WarmStart::Kind::Outside && signed_wanted && n <= max_hull_points) {
+  if (hint && hint->kind == WarmStart::Kind::Outside && signed_wanted && n <= max_hull_points &&
+      !has_close_rows()) {
     double q = 0.0;
     int facets = 0;
     // The certified facet below zero proves Q^ < 0; the local hull gives its exact value.

@@ -41,10 +41,12 @@ inline constexpr Index kAutoHullPoints = 128;
 /// test, minimum-norm point, expanding polytope, local or full hull of at most max_hull_points
 /// rows), or std::nullopt where none certifies its answer: the caller then runs quality_qhull.
 /// Fields and tolerance policy as evaluate(). Degenerate W: fewer than 7 rows or two contacts give
-/// Q = 0 (Solver::Flat) except for Want::Signed; that and any other flat or nearly flat W
-/// (kRankRelTol) give std::nullopt. `record` gets this call's certificates, `hint` starts from a
-/// nearby call's: they change the time, and the result only where two facets tie within the
-/// certificate slack. Throws only std::bad_alloc; reentrant (thread_local buffers), deterministic.
+/// Q = 0 (Solver::Flat) except for Want::Signed; that, any other flat or nearly flat W (simplices
+/// thinner than thin_threshold, Q within twice the rank band of 0) and Q^ outside conv W for
+/// rows closer than thin_threshold give std::nullopt. `record` gets this call's certificates,
+/// `hint` starts from a nearby call's: they change the time, and the result only where two facets
+/// tie within the certificate slack. Throws only std::bad_alloc; reentrant (thread_local buffers),
+/// deterministic.
 std::optional<QualityResult> fast_quality(const Wrenches& w, Want want,
                                           const ContactLayout& layout = {},
                                           Index max_hull_points = 4095,

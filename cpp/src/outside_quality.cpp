@@ -251,7 +251,7 @@ bool outside_min_offset(Polytope6& poly, const Wrenches& w, const Vec6& x, doubl
                         int& facets, const WarmStart* hint, WarmStart* record) {
   const Index n = w.rows();
   const double check = kCheckRel * scale;
-  const double thin = thin_threshold(n, scale);
+  const double thin = thin_threshold(scale);
   const double nx = x.norm();
   if (!(nx > 1e3 * check)) return false;
   if (hint && (hint->kind != WarmStart::Kind::Outside || hint->rows != n ||

@@ -3,8 +3,7 @@
 #include <cstdio>
 #include <vector>
 
-#include <Eigen/SVD>
-
+#include "affine_hull.hpp"
 #include "fgrasp/quality.hpp"
 #include "fgrasp/tolerance.hpp"
 #include "snap_quality.hpp"
@@ -62,49 +61,33 @@ class QhullRun {
   qhT qh_;
 };
 
-// The affine hull of W: which principal directions of the centred set are missing.
-struct AffineAnalysis {
-  bool flat = false;       // some direction has singular value <= kRankRelTol * largest
-  double flat_offset = 0;  // dist(0, aff W) along the missing directions
-  double thin_offset = 0;  // |<mean, v>| along the thinnest direction v alone
-};
-
-AffineAnalysis analyse_affine_hull(const Wrenches& w) {
-  const Vec6 mean = w.colwise().mean().transpose();
-  const Eigen::MatrixXd centred = w.rowwise() - mean.transpose();
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(centred, Eigen::ComputeFullV);
-  const auto& sv = svd.singularValues();  // min(n, 6) values, descending
-  const double largest = sv.size() ? sv(0) : 0.0;
-  AffineAnalysis a;
-  Vec6 missing = Vec6::Zero();
-  for (Index k = 0; k < 6; ++k) {
-    const double along = svd.matrixV().col(k).dot(mean);
-    if (k >= sv.size() || !(sv(k) > kRankRelTol * largest)) {
-      a.flat = true;
-      missing += along * svd.matrixV().col(k);
-    }
-    if (k == 5) a.thin_offset = std::abs(along);
-  }
-  a.flat_offset = missing.norm();
-  return a;
-}
-
 }  // namespace
 
-QualityResult quality_qhull(const Wrenches& w) {
+QualityResult quality_qhull(const Wrenches& input) {
   using detail::snap_quality;
-  const double band = quality_tolerance(w);
-  const AffineAnalysis affine = analyse_affine_hull(w);
+  const double band = quality_tolerance(input);
+  const double resolution = rank_tolerance(input);
   // No interior, so Q = 0. The flat hull is the limit of thin polytopes whose two facets along
   // the missing direction v have offsets +-<p, v>: Q^ = -dist(0, aff W) is their value.
-  if (affine.flat)
-    return snap_quality(-affine.flat_offset, band, Solver::Qhull, 0, HullStatus::Flat);
+  const auto flat = [&](const detail::AffineHull& a) {
+    return snap_quality(-a.offset, band, Solver::Qhull, 0, HullStatus::Flat);
+  };
+  detail::AffineHull affine = detail::analyse_affine_hull(input, resolution);
+  if (affine.dimension < 6) return flat(affine);
+  // Rows within the resolution stand for one (tolerance.hpp): their sub-band facets would make
+  // Q^ a function of the input's rounding, and qhull's merging can loop forever on such clusters.
+  Wrenches merged;
+  const bool was_merged = detail::merge_close_rows(input, resolution, merged);
+  const Wrenches& w = was_merged ? merged : input;
+  if (was_merged) affine = detail::analyse_affine_hull(w, resolution);
+  if (affine.dimension < 6) return flat(affine);
 
   // "Q0": no pre-merging, the fast exact option on these inputs (about 3x faster than merged
   // facets and exact to 1e-15); on a precision error retry with qhull's merged defaults, whose
-  // merged facets are still exact supporting hyperplanes to ~1e-15.
-  static const char* const kOptions[] = {"qhull Q0", "qhull"};
-  for (int attempt = 0; attempt < 2; ++attempt) {
+  // merged facets are still exact supporting hyperplanes to ~1e-15, then with its centrum
+  // pre-merging "C-0", which builds nearly collapsed cones where the defaults give up.
+  static const char* const kOptions[] = {"qhull Q0", "qhull", "qhull C-0"};
+  for (int attempt = 0; attempt < 3; ++attempt) {
     std::vector<double> points(w.data(), w.data() + w.size());
     QhullRun run;
     if (run.run(points, kOptions[attempt]) != qh_ERRnone) continue;

@@ -8,10 +8,15 @@
 
 namespace fgrasp {
 
-double quality_tolerance(const Wrenches& w) {
-  const double scale = w.rows() > 0 ? w.rowwise().norm().maxCoeff() : 0.0;
-  return kQualityRelTol * std::max(1.0, scale);
+namespace {
+double scale_of(const Wrenches& w) {
+  return std::max(1.0, w.rows() > 0 ? w.rowwise().norm().maxCoeff() : 0.0);
 }
+}  // namespace
+
+double quality_tolerance(const Wrenches& w) { return kQualityRelTol * scale_of(w); }
+
+double rank_tolerance(const Wrenches& w) { return kRankRelTol * scale_of(w); }
 
 namespace detail {
 

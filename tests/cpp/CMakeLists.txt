@@ -15,6 +15,7 @@ add_executable(fgrasp_tests
   test_exact_oracle.cpp
   test_batch.cpp
   test_fast_quality.cpp
+  test_degenerate.cpp
 )
 target_link_libraries(fgrasp_tests PRIVATE fgrasp_core Catch2::Catch2 CGAL::CGAL)
 # The fast path's internals (certificates, warm starts, Wolfe's algorithm) are private to the core;

@@ -1,10 +1,11 @@
 #pragma once
 // CGAL's d-dimensional hull over exact rationals of the very same doubles: the oracle for force
-// closure and Q^ in the C++ tests.
+// closure and Q^ in the C++ tests; and dist(0, aff P) of rational points, exactly.
 #include <CGAL/Cartesian_d.h>
 #include <CGAL/Convex_hull_d.h>
 #include <CGAL/Gmpq.h>
 
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -52,6 +53,37 @@ inline Oracle exact_oracle(const Wrenches& w) {
   }
   o.signed_quality = best;
   return o;
+}
+
+using Rational = CGAL::Gmpq;
+using RationalPoint = std::array<Rational, 6>;
+
+inline Rational dot(const RationalPoint& a, const RationalPoint& b) {
+  Rational s;
+  for (int k = 0; k < 6; ++k) s += a[k] * b[k];
+  return s;
+}
+
+/// dist(0, aff P)^2 of rational points, exact: Gram-Schmidt over the rationals (no square roots)
+/// on the differences p_i - p_0, then the residual of p_0. `dimension` gets dim aff P.
+inline Rational exact_affine_distance2(const std::vector<RationalPoint>& p, int* dimension) {
+  std::vector<RationalPoint> basis;
+  const auto reduce = [&](RationalPoint r) {
+    for (const RationalPoint& b : basis) {
+      const Rational c = dot(r, b) / dot(b, b);
+      for (int k = 0; k < 6; ++k) r[k] -= c * b[k];
+    }
+    return r;
+  };
+  for (size_t i = 1; i < p.size(); ++i) {
+    RationalPoint d;
+    for (int k = 0; k < 6; ++k) d[k] = p[i][k] - p[0][k];
+    d = reduce(d);
+    if (CGAL::sign(dot(d, d)) != CGAL::ZERO) basis.push_back(d);
+  }
+  if (dimension) *dimension = static_cast<int>(basis.size());
+  const RationalPoint r = reduce(p[0]);
+  return dot(r, r);
 }
 
 }  // namespace fgrasp::test

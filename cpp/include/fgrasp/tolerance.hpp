@@ -13,9 +13,19 @@ namespace fgrasp {
 /// to 0, and a grasp is force-closed iff Q^ > that band.
 inline constexpr double kQualityRelTol = 1e-10;
 
-/// Relative threshold on the singular values of the centred wrench set below which the set is
-/// treated as lower-dimensional (one or two contacts, repeated or collinear contacts).
-inline constexpr double kRankRelTol = 1e-9;
+/// Relative resolution of the wrench set: with band = rank_tolerance(W), structure of W smaller
+/// than the band is not resolved, so that Q^ does not depend on the rounding of the input.
+/// - A principal direction v of the centred set (centroid c) along which every wrench lies within
+///   the band of the centroid, max_i |<w_i - c, v>| <= band, counts as absent: W spans less than
+///   R^6 (one or two contacts, repeated contacts, mu = 0 or mu so small that each cone is within
+///   the band of a point or a line). Such a W has Q = 0 and Q^ = -dist(0, aff W), the distance
+///   to the affine hull of the directions kept (HullStatus::Flat).
+/// - A row within the band of an earlier row counts as that row (a cone narrower than the band is
+///   one point, also in a full-dimensional set).
+/// A cone of friction mu at a contact whose wrench has norm |w| is about mu * |w| wide, so a
+/// single contact switches from "one point" to "the cone's plane" at mu of order kRankRelTol
+/// (docs/algorithms/fast-quality.md gives the numbers of an example).
+inline constexpr double kRankRelTol = 1e-10;
 
 /// Largest magnitude accepted for friction values, torque scales, contact coordinates and lever
 /// arms, and the range [1 / kMaxMagnitude, kMaxMagnitude] for the norms of normals and tangents.
@@ -27,5 +37,8 @@ inline constexpr double kMaxMagnitude = 1e50;
 /// The floor of 1 keeps the band meaningful for tiny wrench sets (forces have unit normal
 /// component, so |w| >= 1 always holds for wrenches built by fgrasp anyway).
 double quality_tolerance(const Wrenches& w);
+
+/// Absolute resolution of a wrench set (see kRankRelTol): kRankRelTol * max(1, max row norm).
+double rank_tolerance(const Wrenches& w);
 
 }  // namespace fgrasp

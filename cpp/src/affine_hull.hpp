@@ -1,0 +1,33 @@
+#pragma once
+// Private to the core: a wrench set at the resolution of the rank band (tolerance.hpp,
+// kRankRelTol): which directions of its affine hull are absent, dist(0, aff W), and which rows
+// stand for one.
+#include "fgrasp/types.hpp"
+
+namespace fgrasp::detail {
+
+/// The affine hull of W, at a resolution `band`.
+struct AffineHull {
+  int dimension = 0;         ///< principal directions kept (6: W spans R^6)
+  double offset = 0.0;       ///< dist(0, aff W): the centroid's part along the absent directions
+  double thin_offset = 0.0;  ///< the centroid's part along the thinnest principal direction alone
+};
+
+/// The principal directions v_k of the centred set (c the centroid, by an SVD) and, along each,
+/// max_i |<w_i - c, v_k>|: a direction whose value is at most `band` is absent (every wrench lies
+/// within `band` of the centroid along it). `offset` projects the centroid onto the orthonormal
+/// absent directions; it is exact for a perturbation of W by a few ulps, so its absolute error is
+/// about 1e-16 * max|w| times the ratio of the largest to the smallest kept singular value.
+/// An empty W has dimension 0 and offset 0. Throws only std::bad_alloc.
+AffineHull analyse_affine_hull(const Wrenches& w, double band);
+
+/// True if two rows of w differ by a Euclidean distance in (0, radius]. Throws only std::bad_alloc.
+bool has_close_rows(const Wrenches& w, double radius);
+
+/// Rows closer than `radius` stand for one: in index order, a row within `radius` of an earlier
+/// row that stands for itself becomes a copy of the first such row. Writes the result to `out`
+/// and returns true only if some row changed (exact duplicates change nothing); `out` is
+/// untouched otherwise. Deterministic; throws only std::bad_alloc.
+bool merge_close_rows(const Wrenches& w, double radius, Wrenches& out);
+
+}  // namespace fgrasp::detail

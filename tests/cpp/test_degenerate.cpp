@@ -1,0 +1,403 @@
+// Wrench sets that span less than R^6 (Q = 0, Q^ = -dist(0, aff W)) and nearly collapsed cones,
+// under the rank band of tolerance.hpp: closed forms, CGAL's exact arithmetic on rational inputs,
+// and every method against every other.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "affine_hull.hpp"
+#include "exact_hull.hpp"
+#include "fgrasp/cone.hpp"
+#include "fgrasp/quality.hpp"
+#include "fgrasp/tolerance.hpp"
+#include "helpers.hpp"
+
+using namespace fgrasp;
+
+namespace {
+
+using Vec6L = Eigen::Matrix<long double, 6, 1>;
+
+// dist(0, p + span(dirs)) in long double (twice-orthogonalised Gram-Schmidt): the closed forms.
+double affine_distance(const Vec6& p, const std::vector<Vec6>& dirs) {
+  std::vector<Vec6L> basis;
+  const auto reduce = [&](Vec6L r) {
+    for (int pass = 0; pass < 2; ++pass)
+      for (const Vec6L& b : basis) r -= b.dot(r) * b;
+    return r;
+  };
+  for (const Vec6& d : dirs) {
+    const Vec6L r = reduce(d.cast<long double>());
+    if (r.norm() > 1e-12L * d.norm()) basis.push_back(r / r.norm());
+  }
+  return static_cast<double>(reduce(p.cast<long double>()).norm());
+}
+
+Vec6 wrench(const Vec3& c, const Vec3& f) {
+  Vec6 w;
+  w << f, c.cross(f);
+  return w;
+}
+
+// The wrench of the cone's axis and the directions of its plane, as wrench_points builds them.
+struct Cone {
+  Vec6 axis;
+  Vec6 d1, d2;
+};
+
+Cone cone_of(const Vec3& c, const Vec3& normal) {
+  const Vec3 n = normal.normalized();
+  Vec3 t1, t2;
+  tangent_frame(n, default_tangent(n), t1, t2);
+  return {wrench(c, n), wrench(c, t1), wrench(c, t2)};
+}
+
+Grasp grasp_of(const std::vector<Vec3>& contacts, const std::vector<Vec3>& normals) {
+  Grasp g;
+  g.contacts.resize(static_cast<Index>(contacts.size()), 3);
+  g.normals.resize(static_cast<Index>(contacts.size()), 3);
+  for (size_t i = 0; i < contacts.size(); ++i) {
+    g.contacts.row(static_cast<Index>(i)) = contacts[i].transpose();
+    g.normals.row(static_cast<Index>(i)) = normals[i].transpose();
+  }
+  return g;
+}
+
+// Q^ of a flat W by every method, want and layout: each must give qhull's Q^, Q = 0 and no force
+// closure. Returns the qhull value.
+double every_method(const Wrenches& w, const ContactLayout& layout, double tolerance) {
+  const QualityResult qhull = quality_qhull(w);
+  CHECK(qhull.status == HullStatus::Flat);
+  const double ref = qhull.signed_quality;
+  for (Method method : {Method::Auto, Method::Qhull, Method::Fast}) {
+    for (const ContactLayout& l : {ContactLayout{}, layout}) {
+      INFO("method " << static_cast<int>(method) << ", layout " << (l.contacts != nullptr));
+      const QualityResult s = evaluate(w, method, Want::Signed, l);
+      CHECK(s.signed_quality == Approx(ref).epsilon(tolerance).margin(tolerance));
+      CHECK(evaluate(w, method, Want::Quality, l).quality == 0.0);
+      CHECK_FALSE(evaluate(w, method, Want::ForceClosure, l).force_closed);
+    }
+  }
+  return ref;
+}
+
+const Vec3 kContact(0.68588196, -0.67348783, 1.44001943);
+const Vec3 kNormal(0.55222668, -0.12340998, -0.82450935);
+
+}  // namespace
+
+TEST_CASE("the example contact: -|w| at mu = 0 and 1e-12, the cone's plane at 1e-9, repeated too") {
+  const Cone k = cone_of(kContact, kNormal);
+  const double point = -k.axis.norm();                          // -1.863176
+  const double plane = -affine_distance(k.axis, {k.d1, k.d2});  // -1.618418
+  REQUIRE(point == Approx(-1.863176).epsilon(1e-6));
+  REQUIRE(plane == Approx(-1.618418).epsilon(1e-6));
+  for (int copies : {1, 2}) {
+    const Grasp g =
+        grasp_of(std::vector<Vec3>(copies, kContact), std::vector<Vec3>(copies, kNormal));
+    const ContactLayout layout{g.contacts.data(), copies, 8};
+    INFO(copies << " copies");
+    for (double mu : {0.0, 1e-12}) {
+      INFO("mu " << mu);
+      CHECK(every_method(wrench_points(g, mu), layout, 1e-12) == Approx(point).epsilon(1e-12));
+    }
+    // A cone 1e-9 wide is rounded to ~1e-16 / 1e-9 of its width: its plane is that accurate.
+    CHECK(every_method(wrench_points(g, 1e-9), layout, 1e-12) == Approx(plane).epsilon(1e-6));
+  }
+}
+
+TEST_CASE("a single contact switches from one point to its cone's plane where the band says") {
+  // tolerance.hpp: band = 1e-10 * 1.863; the cone's narrower principal direction reaches 1.19 mu
+  // from its axis, its wider one (orthogonal to the axis wrench) leaves the distance as it is.
+  const Cone k = cone_of(kContact, kNormal);
+  const Grasp g = grasp_of({kContact}, {kNormal});
+  const ContactLayout layout{g.contacts.data(), 1, 8};
+  for (double mu : {1e-11, 5e-11, 1e-10, 1.5e-10}) {
+    INFO("mu " << mu);
+    CHECK(every_method(wrench_points(g, mu), layout, 1e-12) ==
+          Approx(-k.axis.norm()).epsilon(1e-12));
+  }
+  const double plane = -affine_distance(k.axis, {k.d1, k.d2});
+  for (double mu : {1.6e-10, 3e-10, 1e-8, 1e-4, 0.5, 2.0}) {
+    INFO("mu " << mu);
+    CHECK(every_method(wrench_points(g, mu), layout, 1e-12) ==
+          Approx(plane).epsilon(std::max(1e-12, 3e-16 / mu)));
+  }
+}
+
+TEST_CASE("flat Q^ does not move with the last digits of the input") {
+  std::mt19937_64 rng(41);
+  std::uniform_int_distribution<int> ulps(-4, 4);
+  const auto nudge = [&](double x) {
+    for (int u = ulps(rng); u != 0; u += u > 0 ? -1 : 1) x = std::nextafter(x, u > 0 ? 1e3 : -1e3);
+    return x;
+  };
+  for (double mu : {0.0, 1e-12, 1e-9}) {
+    const double reference = quality(grasp_of({kContact}, {kNormal}), mu).signed_quality;
+    for (int k = 0; k < 100; ++k) {
+      Grasp g = grasp_of({kContact, kContact}, {kNormal, kNormal});
+      g.contacts = g.contacts.unaryExpr(nudge);
+      g.normals = g.normals.unaryExpr(nudge);
+      const Wrenches w = wrench_points(g, mu);
+      for (Method method : {Method::Qhull, Method::Fast}) {
+        INFO("mu " << mu << ", case " << k);
+        CHECK(evaluate(w, method, Want::Signed).signed_quality ==
+              Approx(reference).epsilon(mu == 1e-9 ? 1e-6 : 1e-12));
+      }
+    }
+  }
+}
+
+TEST_CASE("closed forms of dist(0, aff W): a point, a line, one cone's plane, four points") {
+  std::mt19937_64 rng(42);
+  for (int k = 0; k < 40; ++k) {
+    const Grasp g = test::random_grasp(rng, 4);
+    std::vector<Vec3> c, n;
+    for (int i = 0; i < 4; ++i) {
+      c.push_back(g.contacts.row(i).transpose());
+      n.push_back(g.normals.row(i).transpose());
+    }
+    INFO("case " << k);
+    const Cone a = cone_of(c[0], n[0]), b = cone_of(c[1], n[1]);
+    // One contact: a point at mu = 0, the cone's plane with friction.
+    const Grasp one = grasp_of({c[0]}, {n[0]});
+    const ContactLayout l1{one.contacts.data(), 1, 8};
+    CHECK(every_method(wrench_points(one, 0.0), l1, 1e-12) ==
+          Approx(-a.axis.norm()).epsilon(1e-12));
+    CHECK(every_method(wrench_points(one, 0.7), l1, 1e-12) ==
+          Approx(-affine_distance(a.axis, {a.d1, a.d2})).epsilon(1e-12));
+    // Two contacts at mu = 0: the line through their wrenches.
+    const Grasp two = grasp_of({c[0], c[1]}, {n[0], n[1]});
+    const ContactLayout l2{two.contacts.data(), 2, 8};
+    CHECK(every_method(wrench_points(two, 0.0), l2, 1e-12) ==
+          Approx(-affine_distance(a.axis, {b.axis - a.axis})).epsilon(1e-12));
+    // Four contacts at mu = 0: the 3-D affine hull of four points.
+    std::vector<Vec6> dirs;
+    for (int i = 1; i < 4; ++i) dirs.push_back(cone_of(c[i], n[i]).axis - a.axis);
+    const Grasp four = grasp_of(c, n);
+    const ContactLayout l4{four.contacts.data(), 4, 8};
+    CHECK(every_method(wrench_points(four, 0.0), l4, 1e-12) ==
+          Approx(-affine_distance(a.axis, dirs)).epsilon(1e-11));
+    // Two contacts with friction span a 5-D subspace, two at one point the 3-D subspace of the
+    // forces there: aff W holds the origin, Q^ = 0.
+    CHECK(every_method(wrench_points(two, 0.4), l2, 1e-12) == 0.0);
+    const Grasp shared = grasp_of({c[0], c[0]}, {n[0], n[1]});
+    CHECK(every_method(wrench_points(shared, 0.4), l2, 1e-12) == 0.0);
+  }
+}
+
+TEST_CASE("coplanar contacts at mu = 0: forces in the plane, Q^ = -dist(0, aff W)") {
+  std::mt19937_64 rng(43);
+  std::normal_distribution<double> gauss;
+  for (int k = 0; k < 30; ++k) {
+    std::vector<Vec3> c, n;
+    for (int i = 0; i < 3; ++i) {
+      c.emplace_back(gauss(rng), gauss(rng), 0.0);
+      n.emplace_back(gauss(rng), gauss(rng), 0.0);
+    }
+    const Grasp g = grasp_of(c, n);
+    const ContactLayout layout{g.contacts.data(), 3, 8};
+    const Vec6 p0 = cone_of(c[0], n[0]).axis;
+    const double d =
+        affine_distance(p0, {cone_of(c[1], n[1]).axis - p0, cone_of(c[2], n[2]).axis - p0});
+    INFO("case " << k);
+    CHECK(every_method(wrench_points(g, 0.0), layout, 1e-12) == Approx(-d).epsilon(1e-11));
+    // A fourth contact in the plane: W fills the 3-D subspace of planar wrenches.
+    c.emplace_back(gauss(rng), gauss(rng), 0.0);
+    n.emplace_back(gauss(rng), gauss(rng), 0.0);
+    const Grasp g4 = grasp_of(c, n);
+    CHECK(every_method(wrench_points(g4, 0.0), ContactLayout{g4.contacts.data(), 4, 8}, 1e-12) ==
+          0.0);
+  }
+}
+
+namespace {
+// A normal with rational coordinates and a rational unit tangent orthogonal to it (as integer
+// vectors over a common denominator): the cone edges n +- mu t1, n +- mu t2 of edges = 4 are then
+// rational, and so are their wrenches.
+struct RationalFrame {
+  int n[3], t[3], d;
+};
+const RationalFrame kFrames[] = {{{0, 0, 1}, {1, 0, 0}, 1},   {{1, 2, 2}, {2, 1, -2}, 3},
+                                 {{2, 3, 6}, {3, -6, 2}, 7},  {{0, 3, 4}, {1, 0, 0}, 5},
+                                 {{4, 4, 7}, {8, -1, -4}, 9}, {{-2, -1, 2}, {1, 2, 2}, 3},
+                                 {{3, 0, -4}, {0, 1, 0}, 5},  {{6, -2, -3}, {2, 3, 2}, 7},
+                                 {{4, 3, 0}, {0, 0, 5}, 5},   {{3, -4, 0}, {0, 0, 5}, 5}};
+
+struct RationalCase {
+  Grasp grasp;
+  std::vector<test::RationalPoint> points;
+};
+
+RationalCase rational_case(const std::vector<std::array<int, 3>>& contacts,
+                           const std::vector<int>& frames, int mu_num, int mu_den) {
+  using test::Rational;
+  RationalCase r;
+  const Index m = static_cast<Index>(contacts.size());
+  r.grasp.contacts.resize(m, 3);
+  r.grasp.normals.resize(m, 3);
+  r.grasp.tangents = Points3(m, 3);
+  const Rational mu(mu_num, mu_den);
+  for (Index i = 0; i < m; ++i) {
+    const RationalFrame& f = kFrames[frames[static_cast<size_t>(i)]];
+    Rational c[3], n[3], t1[3];
+    for (int k = 0; k < 3; ++k) {
+      r.grasp.contacts(i, k) = contacts[static_cast<size_t>(i)][k];
+      r.grasp.normals(i, k) = f.n[k];
+      (*r.grasp.tangents)(i, k) = f.t[k];
+      c[k] = contacts[static_cast<size_t>(i)][k];
+      n[k] = Rational(f.n[k], f.d);
+      t1[k] = Rational(f.t[k], f.d);
+    }
+    const Rational t2[3] = {n[1] * t1[2] - n[2] * t1[1], n[2] * t1[0] - n[0] * t1[2],
+                            n[0] * t1[1] - n[1] * t1[0]};
+    // The edges in wrench_points' order: phi = 0, pi/2, pi, 3 pi/2.
+    const Rational* dirs[4] = {t1, t2, t1, t2};
+    for (int j = 0; j < 4; ++j) {
+      const Rational s = j < 2 ? mu : -mu;
+      Rational fj[3];
+      for (int k = 0; k < 3; ++k) fj[k] = n[k] + s * dirs[j][k];
+      test::RationalPoint p;
+      for (int k = 0; k < 3; ++k) p[k] = fj[k];
+      p[3] = c[1] * fj[2] - c[2] * fj[1];
+      p[4] = c[2] * fj[0] - c[0] * fj[2];
+      p[5] = c[0] * fj[1] - c[1] * fj[0];
+      r.points.push_back(p);
+    }
+  }
+  return r;
+}
+}  // namespace
+
+TEST_CASE("flat rational wrench sets: Q^ is CGAL's exact -dist(0, aff W) to 1e-12, every method") {
+  std::mt19937_64 rng(44);
+  std::uniform_int_distribution<int> coord(-3, 3), frame(0, 7), mu_pick(0, 3), kind(0, 5);
+  std::uniform_int_distribution<int> in_plane(8, 9);
+  const int mus[4][2] = {{1, 2}, {1, 4}, {3, 8}, {1, 1}};
+  int with_offset = 0, through_origin = 0, tiny_cases = 0;
+  for (int k = 0; k < 160; ++k) {
+    // 0: one contact with friction (a plane); 1: m <= 6 contacts at mu = 0 (points);
+    // 2: one contact repeated; 3: two contacts at one point; 4: two contacts with friction;
+    // 5: contacts and normals in the plane z = 0 at mu = 0.
+    const int which = kind(rng);
+    const int m = which == 1 ? 1 + k % 6 : which == 5 ? 3 + k % 2 : which == 0 ? 1 : 2;
+    std::vector<std::array<int, 3>> c(static_cast<size_t>(m));
+    std::vector<int> f(static_cast<size_t>(m));
+    for (int i = 0; i < m; ++i) {
+      c[static_cast<size_t>(i)] = {coord(rng), coord(rng), which == 5 ? 0 : coord(rng)};
+      f[static_cast<size_t>(i)] = which == 5 ? in_plane(rng) : frame(rng);
+    }
+    if (which == 2 || which == 3) c[1] = c[0];
+    if (which == 2) f[1] = f[0];
+    const bool frictionless = which == 1 || which == 5;
+    // Every fourth case of those, a cone 2^-40 wide, far below the band: each cone is its axis.
+    const bool tiny = k % 4 == 3 && which <= 2;
+    const auto& mu = mus[mu_pick(rng)];
+    const bool exact_frictionless = frictionless || tiny;
+    const RationalCase r =
+        rational_case(c, f, exact_frictionless ? 0 : mu[0], exact_frictionless ? 1 : mu[1]);
+    int dimension = 0;
+    const double exact =
+        std::sqrt(CGAL::to_double(test::exact_affine_distance2(r.points, &dimension)));
+    REQUIRE(dimension < 6);
+    tiny_cases += tiny;
+    const double mu_double = tiny           ? std::ldexp(1.0, -40)
+                             : frictionless ? 0.0
+                                            : static_cast<double>(mu[0]) / mu[1];
+    const Wrenches w = wrench_points(r.grasp, mu_double, WrenchOptions{4, 1.0});
+    const ContactLayout layout{r.grasp.contacts.data(), m, 4};
+    INFO("case " << k << ": kind " << which << ", m " << m << ", mu " << mu_double << ", exact dim "
+                 << dimension << ", dist " << exact);
+    CHECK(detail::analyse_affine_hull(w, rank_tolerance(w)).dimension == dimension);
+    const double got = every_method(w, layout, 1e-12);
+    if (exact <= quality_tolerance(w)) {
+      ++through_origin;
+      CHECK(got == 0.0);
+    } else {
+      ++with_offset;
+      CHECK(got == Approx(-exact).epsilon(1e-12));
+    }
+  }
+  CHECK(with_offset > 30);
+  CHECK(through_origin > 20);
+  CHECK(tiny_cases > 10);
+}
+
+TEST_CASE("nearly collapsed cones of seven contacts: the fast path gives qhull's Q^") {
+  // Four contacts at one point, edges = 6: at mu = 1e-12 every cone is within the band of a point
+  // (one row stands for each), at 1e-9 the cones are resolved and their thin facets are qhull's.
+  int outside = 0;
+  for (int seed = 0; seed < 40; ++seed) {
+    std::mt19937_64 rng(static_cast<unsigned>(seed) + 4500u);
+    Grasp g = test::random_grasp(rng, 7);
+    for (int i = 1; i < 4; ++i) g.contacts.row(i) = g.contacts.row(0);
+    const ContactLayout layout{g.contacts.data(), 7, 6};
+    for (double mu : {1e-12, 1e-9}) {
+      const Wrenches w = wrench_points(g, mu, WrenchOptions{6, 1.0});
+      const QualityResult ref = evaluate(w, Method::Qhull, Want::Signed);
+      outside += ref.signed_quality < 0.0;
+      INFO("seed " << seed << ", mu " << mu);
+      for (Method method : {Method::Auto, Method::Fast})
+        for (const ContactLayout& l : {ContactLayout{}, layout}) {
+          CHECK(evaluate(w, method, Want::Signed, l).signed_quality ==
+                Approx(ref.signed_quality).margin(1e-9));
+          CHECK(evaluate(w, method, Want::Quality, l).quality == Approx(ref.quality).margin(1e-9));
+        }
+    }
+  }
+  CHECK(outside > 40);
+}
+
+TEST_CASE("tiny friction on random grasps: every method gives the same Q^") {
+  std::mt19937_64 rng(45);
+  for (int k = 0; k < 300; ++k) {
+    const int m = 3 + k % 5;
+    const Grasp g = test::random_grasp(rng, m);
+    const double mu = k % 3 == 0 ? 1e-12 : k % 3 == 1 ? 1e-11 : 1e-10;
+    const WrenchOptions o{4 + 2 * (k % 3), 1.0};
+    const Wrenches w = wrench_points(g, mu, o);
+    const ContactLayout layout{g.contacts.data(), m, o.edges};
+    const QualityResult ref = evaluate(w, Method::Qhull, Want::Signed);
+    INFO("case " << k << ", m " << m << ", mu " << mu);
+    for (Method method : {Method::Auto, Method::Fast})
+      CHECK(evaluate(w, method, Want::Signed, layout).signed_quality ==
+            Approx(ref.signed_quality).margin(1e-9));
+  }
+}
+
+TEST_CASE("the affine hull keeps a direction only where some wrench lies beyond the band") {
+  const double band = 1e-10;
+  Wrenches w = Wrenches::Zero(4, 6);
+  w.col(0).setConstant(2.0);  // all at (2, 0, ..., 0) ...
+  w(1, 1) = 3.0;              // ... but one row 3 away along e_1
+  w(2, 2) = 0.9 * band;       // and one within the band along e_2
+  const detail::AffineHull a = detail::analyse_affine_hull(w, band);
+  CHECK(a.dimension == 1);
+  CHECK(a.offset == Approx(2.0).epsilon(1e-12));  // the line through (2, t, 0, ...) misses 0 by 2
+  w(2, 2) = 3.0 * band;                           // now it counts
+  CHECK(detail::analyse_affine_hull(w, band).dimension == 2);
+  CHECK(detail::analyse_affine_hull(Wrenches(0, 6), band).dimension == 0);
+}
+
+TEST_CASE("rows closer than the band stand for one; exact duplicates change nothing") {
+  std::mt19937_64 rng(46);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  Wrenches w = Wrenches::NullaryExpr(6, 6, [&] { return unit(rng); });
+  w.row(3) = w.row(1);  // an exact duplicate
+  w.row(4) = w.row(0);
+  w(4, 5) += 1e-11;  // a near one
+  w.row(5) = w.row(4);
+  w(5, 2) += 1e-11;  // near 4 (which stands for 0) and 0
+  Wrenches out;
+  REQUIRE(detail::merge_close_rows(w, 1e-10, out));
+  CHECK(out.row(4) == w.row(0));
+  CHECK(out.row(5) == w.row(0));
+  CHECK(out.row(3) == w.row(1));
+  CHECK(out.topRows(4) == w.topRows(4));
+  CHECK(detail::has_close_rows(w, 1e-10));
+  w.row(4) = w.row(0);
+  w.row(5) = w.row(0);
+  CHECK_FALSE(detail::merge_close_rows(w, 1e-10, out));
+  CHECK_FALSE(detail::has_close_rows(w, 1e-10));
+}
