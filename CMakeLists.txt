@@ -25,6 +25,11 @@ find_package(Qhull CONFIG QUIET)
 if(NOT TARGET Qhull::qhull_r)
   message(FATAL_ERROR "fgrasp needs the reentrant qhull library libqhull_r (Debian: apt-get install libqhull-dev)")
 endif()
+# Meshes: CGAL's Surface_mesh, Polygon_mesh_processing and IO (GPL-3.0-or-later), header-only.
+find_package(CGAL CONFIG QUIET)
+if(NOT CGAL_FOUND)
+  message(FATAL_ERROR "fgrasp needs CGAL for meshes (Debian: apt-get install libcgal-dev libgmp-dev libmpfr-dev)")
+endif()
 find_package(OpenMP COMPONENTS CXX)
 if(NOT OpenMP_CXX_FOUND)
   message(WARNING "OpenMP not found: batches will run on one thread")
@@ -46,6 +51,11 @@ add_library(fgrasp_core STATIC
   cpp/src/outside_quality.cpp
   cpp/src/polytope6.cpp
   cpp/src/sampling.cpp
+  cpp/src/mesh.cpp
+  cpp/src/mesh_bvh.cpp
+  cpp/src/mesh_io.cpp
+  cpp/src/mesh_repair.cpp
+  cpp/src/mesh_walk.cpp
   cpp/src/tolerance.cpp
 )
 add_library(fgrasp::core ALIAS fgrasp_core)
@@ -56,8 +66,11 @@ target_include_directories(fgrasp_core PUBLIC
 target_compile_features(fgrasp_core PUBLIC cxx_std_17)  # the public headers need C++17
 target_link_libraries(fgrasp_core
   PUBLIC Eigen3::Eigen $<TARGET_NAME_IF_EXISTS:OpenMP::OpenMP_CXX>
-  PRIVATE Qhull::qhull_r)
+  PRIVATE Qhull::qhull_r CGAL::CGAL)
 target_compile_options(fgrasp_core PRIVATE
+# The watertight ray test needs a - b and b - a to round to exact negatives: no fused multiply-add.
+set_source_files_properties(cpp/src/mesh_bvh.cpp PROPERTIES
+  COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>")
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter>)
 
 # The C++ package: find_package(fgrasp CONFIG) and target_link_libraries(... fgrasp::core).

@@ -16,6 +16,10 @@ add_executable(fgrasp_tests
   test_batch.cpp
   test_fast_quality.cpp
   test_degenerate.cpp
+  test_mesh.cpp
+  test_mesh_files.cpp
+  test_mesh_queries.cpp
+  test_mesh_walk.cpp
 )
 target_link_libraries(fgrasp_tests PRIVATE fgrasp_core Catch2::Catch2 CGAL::CGAL)
 # The fast path's internals (certificates, warm starts, Wolfe's algorithm) are private to the core;
@@ -23,7 +27,21 @@ target_link_libraries(fgrasp_tests PRIVATE fgrasp_core Catch2::Catch2 CGAL::CGAL
 target_include_directories(fgrasp_tests PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 # Convex_hull_d is deprecated in favour of Triangulation, but it is the exact d-D hull we need.
 target_compile_definitions(fgrasp_tests PRIVATE CGAL_NO_DEPRECATION_WARNINGS)
-catch_discover_tests(fgrasp_tests)
+# CGAL's meshes for the mesh tests: FGRASP_CGAL_DATA from the environment, else Debian's
+# libcgal-dev archive extracted into the build tree once; without either those tests skip.
+set(FGRASP_CGAL_DATA "$ENV{FGRASP_CGAL_DATA}")
+set(cgal_archive /usr/share/doc/libcgal-dev/data.tar.gz)
+if(NOT FGRASP_CGAL_DATA AND EXISTS ${cgal_archive})
+  set(FGRASP_CGAL_DATA ${CMAKE_CURRENT_BINARY_DIR}/cgal)
+  if(NOT EXISTS ${FGRASP_CGAL_DATA}/data/meshes)
+    file(ARCHIVE_EXTRACT INPUT ${cgal_archive} DESTINATION ${FGRASP_CGAL_DATA} PATTERNS data/meshes)
+  endif()
+endif()
+if(FGRASP_CGAL_DATA)
+  catch_discover_tests(fgrasp_tests PROPERTIES ENVIRONMENT "FGRASP_CGAL_DATA=${FGRASP_CGAL_DATA}")
+else()
+  catch_discover_tests(fgrasp_tests)
+endif()
 
 # The installed package: cmake --install (component dev) into a fresh prefix, then a consumer
 # project that finds it with find_package(fgrasp CONFIG) and links fgrasp::core.

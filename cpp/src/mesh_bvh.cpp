@@ -1,0 +1,335 @@
+#include "mesh_bvh.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace fgrasp::detail {
+
+namespace {
+constexpr std::uint32_t kLeafSize = 4;
+constexpr int kBins = 16;
+// Below this depth the surface-area heuristic chooses the split; deeper, the median halves the
+// triangles, so no tree is deeper than this plus log2 of the face count (the stacks' bound).
+constexpr int kSahDepth = 40;
+constexpr int kStackSize = 128;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Slab distances are rounded; widening the far one by a few ulps keeps a ray that grazes a box
+// from missing the triangle on its face (Ize, "Robust BVH ray traversal", JCGT 2013).
+constexpr double kSlabWiden = 1.0 + 4.0 * std::numeric_limits<double>::epsilon();
+
+// A node waiting on a traversal stack, with its distance (squared, or along the ray).
+struct Pending {
+  std::uint32_t node;
+  double key;
+};
+
+double half_area(const Eigen::Array3d& lo, const Eigen::Array3d& hi) {
+  const Eigen::Array3d e = (hi - lo).max(0.0);
+  return e.x() * e.y() + e.y() * e.z() + e.z() * e.x();
+}
+}  // namespace
+
+struct Bvh::Item {
+  Eigen::Array3d lo, hi, centroid;
+  std::uint32_t face;
+};
+
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, Vec3& bary) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a, bp = p - b, cp = p - c;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap), d3 = ab.dot(bp), d4 = ac.dot(bp);
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  auto at = [&](double u, double v, double w) {
+    bary = {u, v, w};
+    return Vec3(u * a + v * b + w * c);
+  };
+  // The Voronoi regions of the vertices, then of the edges, then the face.
+  if (d1 <= 0 && d2 <= 0) return at(1, 0, 0);
+  if (d3 >= 0 && d4 <= d3) return at(0, 1, 0);
+  if (d6 >= 0 && d5 <= d6) return at(0, 0, 1);
+  const double vc = d1 * d4 - d3 * d2, vb = d5 * d2 - d1 * d6, va = d3 * d6 - d5 * d4;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const double v = d1 / (d1 - d3);
+    return at(1 - v, v, 0);
+  }
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const double w = d2 / (d2 - d6);
+    return at(1 - w, 0, w);
+  }
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return at(0, 1 - w, w);
+  }
+  const double denom = 1.0 / (va + vb + vc);
+  const double v = vb * denom, w = vc * denom;
+  return at(1 - v - w, v, w);
+}
+
+Ray::Ray(const Vec3& o, const Vec3& d) : origin(o), direction(d) {
+  for (int i = 0; i < 3; ++i) inverse[i] = 1.0 / d[i];  // +-inf for a zero component
+  Eigen::Index dominant = 0;
+  d.cwiseAbs().maxCoeff(&dominant);
+  kz = static_cast<int>(dominant);
+  kx = (kz + 1) % 3;
+  ky = (kx + 1) % 3;
+  if (d[kz] < 0) std::swap(kx, ky);  // keeps the winding, so the edge tests keep their signs
+  sx = d[kx] / d[kz];
+  sy = d[ky] / d[kz];
+  sz = 1.0 / d[kz];
+}
+
+bool intersect(const Ray& r, const Vec3& a, const Vec3& b, const Vec3& c, double t_max, double& t,
+               Vec3& bary) {
+  const Vec3 A = a - r.origin, B = b - r.origin, C = c - r.origin;
+  const double ax = A[r.kx] - r.sx * A[r.kz], ay = A[r.ky] - r.sy * A[r.kz];
+  const double bx = B[r.kx] - r.sx * B[r.kz], by = B[r.ky] - r.sy * B[r.kz];
+  const double cx = C[r.kx] - r.sx * C[r.kz], cy = C[r.ky] - r.sy * C[r.kz];
+  // Edge functions: the same products for an edge shared by two triangles, with opposite signs,
+  // so no ray slips between them (this file is compiled without floating-point contraction).
+  const double u = cx * by - cy * bx;
+  const double v = ax * cy - ay * cx;
+  const double w = bx * ay - by * ax;
+  if ((u < 0 || v < 0 || w < 0) && (u > 0 || v > 0 || w > 0)) return false;
+  const double det = u + v + w;
+  if (det == 0) return false;
+  const double tt = u * r.sz * A[r.kz] + v * r.sz * B[r.kz] + w * r.sz * C[r.kz];
+  if (det > 0 ? (tt < 0 || tt > t_max * det) : (tt > 0 || tt < t_max * det)) return false;
+  t = tt / det;
+  bary = {u / det + 0.0, v / det + 0.0, w / det + 0.0};  // + 0.0: no -0 from u = -0
+  return true;
+}
+
+Bvh::Bvh(const Points3& vertices, const Triangles& faces) {
+  const auto n = static_cast<std::uint32_t>(faces.rows());
+  std::vector<Item> items(n);
+  for (std::uint32_t f = 0; f < n; ++f) {
+    Item& it = items[f];
+    it.lo = it.hi = vertices.row(faces(f, 0)).transpose().array();
+    for (int k = 1; k < 3; ++k) {
+      it.lo = it.lo.min(vertices.row(faces(f, k)).transpose().array());
+      it.hi = it.hi.max(vertices.row(faces(f, k)).transpose().array());
+    }
+    it.centroid = 0.5 * (it.lo + it.hi);
+    it.face = f;
+  }
+  nodes_.reserve(2 * n / kLeafSize + 1);
+  triangles_.reserve(n);
+  faces_.reserve(n);
+  if (n) build(items, 0, n, 0);
+  for (FaceIndex f : faces_)
+    triangles_.push_back({vertices.row(faces(f, 0)).transpose(),
+                          vertices.row(faces(f, 1)).transpose(),
+                          vertices.row(faces(f, 2)).transpose()});
+}
+
+void Bvh::build(std::vector<Item>& items, std::uint32_t begin, std::uint32_t end, int depth) {
+  const std::uint32_t node = static_cast<std::uint32_t>(nodes_.size());
+  nodes_.emplace_back();
+  Eigen::Array3d lo = items[begin].lo, hi = items[begin].hi;
+  Eigen::Array3d clo = items[begin].centroid, chi = clo;
+  for (std::uint32_t i = begin + 1; i < end; ++i) {
+    lo = lo.min(items[i].lo);
+    hi = hi.max(items[i].hi);
+    clo = clo.min(items[i].centroid);
+    chi = chi.max(items[i].centroid);
+  }
+  for (int k = 0; k < 3; ++k) {
+    nodes_[node].lo[k] = lo[k];
+    nodes_[node].hi[k] = hi[k];
+  }
+  const std::uint32_t n = end - begin;
+  if (n <= kLeafSize) {
+    nodes_[node].index = static_cast<std::uint32_t>(faces_.size());
+    nodes_[node].count = n;
+    for (std::uint32_t i = begin; i < end; ++i) faces_.push_back(items[i].face);
+    return;
+  }
+  // Binned surface-area heuristic over all three axes (Wald 2007).
+  int axis = -1;
+  double split = 0, best = kInf;
+  const Eigen::Array3d extent = chi - clo;
+  for (int k = 0; depth < kSahDepth && k < 3; ++k) {
+    if (!(extent[k] > 0)) continue;
+    std::array<std::uint32_t, kBins> count{};
+    std::array<Eigen::Array3d, kBins> blo, bhi;
+    blo.fill(Eigen::Array3d::Constant(kInf));
+    bhi.fill(Eigen::Array3d::Constant(-kInf));
+    const double scale = kBins / extent[k];
+    for (std::uint32_t i = begin; i < end; ++i) {
+      const int bin =
+          std::min(kBins - 1, static_cast<int>((items[i].centroid[k] - clo[k]) * scale));
+      ++count[bin];
+      blo[bin] = blo[bin].min(items[i].lo);
+      bhi[bin] = bhi[bin].max(items[i].hi);
+    }
+    std::array<double, kBins> right_cost{};
+    Eigen::Array3d rlo = Eigen::Array3d::Constant(kInf), rhi = Eigen::Array3d::Constant(-kInf);
+    std::uint32_t right = 0;
+    for (int b = kBins - 1; b > 0; --b) {
+      rlo = rlo.min(blo[b]);
+      rhi = rhi.max(bhi[b]);
+      right += count[b];
+      right_cost[b] = right ? right * half_area(rlo, rhi) : 0.0;
+    }
+    Eigen::Array3d llo = Eigen::Array3d::Constant(kInf), lhi = Eigen::Array3d::Constant(-kInf);
+    std::uint32_t left = 0;
+    for (int b = 0; b < kBins - 1; ++b) {
+      llo = llo.min(blo[b]);
+      lhi = lhi.max(bhi[b]);
+      left += count[b];
+      if (left == 0 || left == n) continue;
+      const double cost = left * half_area(llo, lhi) + right_cost[b + 1];
+      if (cost < best) {
+        best = cost;
+        axis = k;
+        split = clo[k] + (b + 1) / scale;
+      }
+    }
+  }
+  std::uint32_t mid = begin;
+  if (axis >= 0) {
+    mid = static_cast<std::uint32_t>(
+        std::partition(items.begin() + begin, items.begin() + end,
+                       [&](const Item& it) { return it.centroid[axis] < split; }) -
+        items.begin());
+  }
+  if (mid == begin || mid == end) {
+    // No useful plane (coincident centroids, or too deep): halve along the longest extent.
+    int longest = 0;
+    extent.maxCoeff(&longest);
+    mid = begin + n / 2;
+    std::nth_element(items.begin() + begin, items.begin() + mid, items.begin() + end,
+                     [&](const Item& x, const Item& y) {
+                       return x.centroid[longest] < y.centroid[longest] ||
+                              (x.centroid[longest] == y.centroid[longest] && x.face < y.face);
+                     });
+  }
+  build(items, begin, mid, depth + 1);
+  nodes_[node].index = static_cast<std::uint32_t>(nodes_.size());
+  nodes_[node].count = 0;
+  build(items, mid, end, depth + 1);
+}
+
+Bvh::Nearest Bvh::closest(const Vec3& p) const {
+  Nearest best;
+  if (nodes_.empty()) return best;
+  const double px = p[0], py = p[1], pz = p[2];
+  auto box_distance2 = [&](const Node& node) {  // branch-free: one of each pair is 0
+    const double dx = std::max(node.lo[0] - px, 0.0) + std::max(px - node.hi[0], 0.0);
+    const double dy = std::max(node.lo[1] - py, 0.0) + std::max(py - node.hi[1], 0.0);
+    const double dz = std::max(node.lo[2] - pz, 0.0) + std::max(pz - node.hi[2], 0.0);
+    return dx * dx + dy * dy + dz * dz;
+  };
+  Pending stack[kStackSize];  // left uninitialised: zeroing it would cost a query's worth
+  int top = 0;
+  stack[top++] = {0, box_distance2(nodes_[0])};
+  while (top > 0) {
+    const Pending next = stack[--top];
+    if (next.key >= best.distance2) continue;
+    const Node& node = nodes_[next.node];
+    if (node.count) {
+      for (std::uint32_t i = node.index; i < node.index + node.count; ++i) {
+        const Triangle& t = triangles_[i];
+        Vec3 bary;
+        const Vec3 q = closest_on_triangle(p, t.a, t.b, t.c, bary);
+        const double e2 = (q - p).squaredNorm();
+        if (e2 < best.distance2) best = {faces_[i], e2, q, bary};
+      }
+      continue;
+    }
+    const std::uint32_t left = next.node + 1, right = node.index;
+    const double dl = box_distance2(nodes_[left]), dr = box_distance2(nodes_[right]);
+    // The nearer child goes on top, so it is searched first and prunes the farther one.
+    if (dl <= dr) {
+      if (dr < best.distance2) stack[top++] = {right, dr};
+      if (dl < best.distance2) stack[top++] = {left, dl};
+    } else {
+      if (dl < best.distance2) stack[top++] = {left, dl};
+      if (dr < best.distance2) stack[top++] = {right, dr};
+    }
+  }
+  return best;
+}
+
+Bvh::Hit Bvh::first_hit(const Ray& ray) const {
+  Hit best;
+  if (nodes_.empty()) return best;
+  // Entry distance of the ray into a box, or +inf if it misses it (or enters beyond t_max).
+  auto entry = [&](const Node& node, double t_max) {
+    double t0 = 0, t1 = t_max;
+    for (int k = 0; k < 3; ++k) {
+      double near = (node.lo[k] - ray.origin[k]) * ray.inverse[k];
+      double far = (node.hi[k] - ray.origin[k]) * ray.inverse[k];
+      if (near > far) std::swap(near, far);
+      // NaN (origin on a slab plane of a zero direction component) leaves the bound unchanged.
+      t0 = near > t0 ? near : t0;
+      t1 = far * kSlabWiden < t1 ? far * kSlabWiden : t1;
+    }
+    return t0 <= t1 ? t0 : kInf;
+  };
+  Pending stack[kStackSize];
+  int top = 0;
+  const double t_root = entry(nodes_[0], kInf);
+  if (t_root == kInf) return best;
+  stack[top++] = {0, t_root};
+  while (top > 0) {
+    const Pending next = stack[--top];
+    if (next.key > best.t) continue;
+    const Node& node = nodes_[next.node];
+    if (node.count) {
+      for (std::uint32_t i = node.index; i < node.index + node.count; ++i) {
+        const Triangle& tri = triangles_[i];
+        double t;
+        Vec3 bary;
+        if (intersect(ray, tri.a, tri.b, tri.c, best.t, t, bary) && t < best.t)
+          best = {faces_[i], t, bary};
+      }
+      continue;
+    }
+    const std::uint32_t left = next.node + 1, right = node.index;
+    const double tl = entry(nodes_[left], best.t), tr = entry(nodes_[right], best.t);
+    if (tl <= tr) {
+      if (tr != kInf) stack[top++] = {right, tr};
+      if (tl != kInf) stack[top++] = {left, tl};
+    } else {
+      if (tl != kInf) stack[top++] = {left, tl};
+      if (tr != kInf) stack[top++] = {right, tr};
+    }
+  }
+  return best;
+}
+
+std::vector<std::uint32_t> spatial_order(const Eigen::Ref<const Points3>& points) {
+  const Index n = points.rows();
+  std::vector<std::uint32_t> order(n);
+  for (Index i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
+  if (n < 2) return order;
+  const Eigen::Array3d lo = points.colwise().minCoeff().transpose().array();
+  const Eigen::Array3d extent = points.colwise().maxCoeff().transpose().array() - lo;
+  const Eigen::Array3d scale = (extent > 0).select(1023.0 / extent, 0.0);
+  // 10 bits per axis, interleaved: a 30-bit Morton code.
+  auto spread = [](std::uint32_t x) {
+    x = (x | (x << 16)) & 0x030000FF;
+    x = (x | (x << 8)) & 0x0300F00F;
+    x = (x | (x << 4)) & 0x030C30C3;
+    return (x | (x << 2)) & 0x09249249;
+  };
+  std::vector<std::uint32_t> key(n), other(n);
+  for (Index i = 0; i < n; ++i) {
+    const Eigen::Array3d u = ((points.row(i).transpose().array() - lo) * scale).min(1023.0);
+    key[i] = spread(static_cast<std::uint32_t>(u[0])) |
+             (spread(static_cast<std::uint32_t>(u[1])) << 1) |
+             (spread(static_cast<std::uint32_t>(u[2])) << 2);
+  }
+  // Three stable passes of a radix sort, 10 bits each.
+  for (int shift = 0; shift < 30; shift += 10) {
+    std::vector<Index> start(1025, 0);
+    for (Index i = 0; i < n; ++i) ++start[((key[order[i]] >> shift) & 1023) + 1];
+    for (int b = 0; b < 1024; ++b) start[b + 1] += start[b];
+    for (Index i = 0; i < n; ++i) other[start[(key[order[i]] >> shift) & 1023]++] = order[i];
+    order.swap(other);
+  }
+  return order;
+}
+
+}  // namespace fgrasp::detail

@@ -1,0 +1,221 @@
+// Closest points and ray casts: the tree against brute force over every triangle (the same
+// primitive tests, so this checks the traversal) and against CGAL's AABB tree (an independent
+// implementation of both), plus thread independence and argument checks.
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
+#include <catch2/catch.hpp>
+#include <random>
+
+#include "mesh_bvh.hpp"
+#include "test_mesh_shapes.hpp"
+
+using namespace fgrasp;
+using test::mesh_of;
+
+namespace {
+using K = CGAL::Epick;
+using Triangle = K::Triangle_3;
+using Primitive = CGAL::AABB_triangle_primitive<K, std::vector<Triangle>::const_iterator>;
+using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
+
+K::Point_3 point(const Vec3& p) { return {p.x(), p.y(), p.z()}; }
+Vec3 corner(const Mesh& m, Index f, int k) { return m.vertices().row(m.faces()(f, k)).transpose(); }
+
+std::vector<Triangle> triangles(const Mesh& m) {
+  std::vector<Triangle> t;
+  for (Index f = 0; f < m.faces().rows(); ++f)
+    t.emplace_back(point(corner(m, f, 0)), point(corner(m, f, 1)), point(corner(m, f, 2)));
+  return t;
+}
+
+// A closed sphere with displaced vertices and an open box: curved, flat, sharp and bordered.
+std::vector<Mesh> meshes() {
+  test::Shape s = test::icosphere(2);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> scale(0.8, 1.2);
+  for (Index i = 0; i < s.vertices.rows(); ++i) s.vertices.row(i) *= scale(rng);
+  return {mesh_of(s), mesh_of(test::box({2, 1, 1}, 3, Vec3(-1, -0.5, -0.5), 3))};
+}
+
+// Query points from just off the surface to far outside, and inside.
+Points3 queries(Index n, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> gauss;
+  std::uniform_real_distribution<double> radius(0, 3);
+  Points3 p(n, 3);
+  for (Index i = 0; i < n; ++i)
+    p.row(i) = Vec3(gauss(rng), gauss(rng), gauss(rng)).normalized().transpose() * radius(rng);
+  return p;
+}
+}  // namespace
+
+TEST_CASE("the closest point on a triangle agrees with CGAL's squared distance") {
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> gauss;
+  auto random = [&] { return Vec3(gauss(rng), gauss(rng), gauss(rng)); };
+  double worst = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const Vec3 a = random(), b = random(), c = random(), p = 2 * random();
+    Vec3 bary;
+    const Vec3 q = detail::closest_on_triangle(p, a, b, c, bary);
+    REQUIRE(bary.minCoeff() >= 0);
+    REQUIRE(bary.sum() == Approx(1));
+    REQUIRE((bary[0] * a + bary[1] * b + bary[2] * c - q).norm() < 1e-12);
+    const double exact = CGAL::squared_distance(point(p), Triangle(point(a), point(b), point(c)));
+    worst = std::max(worst, std::abs((q - p).squaredNorm() - exact) / std::max(1.0, exact));
+  }
+  REQUIRE(worst < 1e-12);
+}
+
+TEST_CASE("closest points match brute force over every triangle and CGAL's AABB tree") {
+  for (const Mesh& m : meshes()) {
+    const auto tris = triangles(m);
+    Tree tree(tris.cbegin(), tris.cend());
+    tree.accelerate_distance_queries();
+    const Points3 p = queries(3000, 7);
+    const ClosestPoints c = m.closest(p, 2);
+    double worst = 0, worst_cgal = 0, off_face = 0;
+    for (Index i = 0; i < p.rows(); ++i) {
+      const Vec3 x = p.row(i).transpose();
+      double brute = std::numeric_limits<double>::infinity();
+      for (Index f = 0; f < m.faces().rows(); ++f) {
+        Vec3 b;
+        const Vec3 q =
+            detail::closest_on_triangle(x, corner(m, f, 0), corner(m, f, 1), corner(m, f, 2), b);
+        brute = std::min(brute, (q - x).norm());
+      }
+      worst = std::max(worst, std::abs(c.distances[i] - brute));
+      worst_cgal = std::max(
+          worst_cgal, std::abs(c.distances[i] * c.distances[i] - tree.squared_distance(point(x))));
+      const Index f = c.faces[i];
+      const Vec3 on = c.barycentric(i, 0) * corner(m, f, 0) +
+                      c.barycentric(i, 1) * corner(m, f, 1) + c.barycentric(i, 2) * corner(m, f, 2);
+      off_face = std::max(off_face, (on - c.points.row(i).transpose()).norm());
+      REQUIRE(c.distances[i] == Approx((x - c.points.row(i).transpose()).norm()));
+    }
+    REQUIRE(worst == 0);  // the same primitive over the same triangles: bit for bit
+    REQUIRE(worst_cgal < 1e-12);
+    REQUIRE(off_face < 1e-14);
+  }
+}
+
+TEST_CASE("ray hits match brute force over every triangle and CGAL's first intersection") {
+  for (const Mesh& m : meshes()) {
+    const auto tris = triangles(m);
+    Tree tree(tris.cbegin(), tris.cend());
+    const Index n = 3000;
+    const Points3 origins = queries(n, 8), targets = queries(n, 9);
+    const Points3 directions = targets - origins;
+    const RayHits h = m.raycast(origins, directions, 2);
+    Index hits = 0;
+    for (Index i = 0; i < n; ++i) {
+      const detail::Ray ray(origins.row(i).transpose(), directions.row(i).transpose());
+      double best = std::numeric_limits<double>::infinity();
+      for (Index f = 0; f < m.faces().rows(); ++f) {
+        double t;
+        Vec3 b;
+        if (detail::intersect(ray, corner(m, f, 0), corner(m, f, 1), corner(m, f, 2), best, t, b))
+          best = std::min(best, t);
+      }
+      REQUIRE(h.hit[i] == std::isfinite(best));
+      REQUIRE(h.t[i] == best);
+      const auto cgal = tree.first_intersection(
+          K::Ray_3(point(origins.row(i).transpose()), point(targets.row(i).transpose())));
+      REQUIRE(h.hit[i] == bool(cgal));
+      hits += h.hit[i];
+      if (!h.hit[i]) {
+        REQUIRE(h.faces[i] == -1);
+        REQUIRE(std::isnan(h.points(i, 0)));
+        continue;
+      }
+      const K::Point_3* q = boost::get<K::Point_3>(&cgal->first);
+      REQUIRE(q != nullptr);
+      const Vec3 expected = origins.row(i).transpose() + h.t[i] * directions.row(i).transpose();
+      REQUIRE((Vec3(q->x(), q->y(), q->z()) - h.points.row(i).transpose()).norm() < 1e-12);
+      REQUIRE((expected - h.points.row(i).transpose()).norm() < 1e-12);
+    }
+    REQUIRE(hits > n / 4);
+  }
+}
+
+TEST_CASE("rays through shared edges and vertices of a grid hit it: the test is watertight") {
+  const Mesh m = mesh_of(test::grid(8));
+  std::vector<Vec3> targets;
+  for (int i = 1; i < 8; ++i)
+    for (int j = 1; j < 8; ++j) {
+      targets.emplace_back(i, j, 0);              // a vertex shared by six triangles
+      targets.emplace_back(i + 0.5, j, 0);        // the middle of an edge
+      targets.emplace_back(i + 0.5, j + 0.5, 0);  // on a diagonal
+    }
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> lean(-3, 3);
+  Points3 origins(targets.size(), 3), directions(targets.size(), 3);
+  for (size_t i = 0; i < targets.size(); ++i) {
+    const Vec3 o(targets[i].x() + lean(rng), targets[i].y() + lean(rng), 5.0 / 3);
+    origins.row(i) = o.transpose();
+    directions.row(i) = (targets[i] - o).transpose();
+  }
+  const RayHits h = m.raycast(origins, directions, 1);
+  REQUIRE(h.hit.all());
+}
+
+TEST_CASE("closest, raycast, walk and sample are bit-identical on 1 and 2 threads") {
+  const Mesh m = meshes()[0];
+  const Points3 p = queries(5000, 4), d = queries(5000, 5);
+  const ClosestPoints c1 = m.closest(p, 1), c2 = m.closest(p, 2);
+  REQUIRE(c1.faces == c2.faces);
+  REQUIRE(c1.points == c2.points);
+  REQUIRE(c1.barycentric == c2.barycentric);
+  REQUIRE(c1.distances == c2.distances);
+  const RayHits r1 = m.raycast(p, d, 1), r2 = m.raycast(p, d, 2);
+  REQUIRE(r1.hit == r2.hit);
+  REQUIRE(r1.faces == r2.faces);
+  REQUIRE(r1.barycentric.cwiseEqual(r2.barycentric).count() ==
+          r1.barycentric.cwiseEqual(r1.barycentric).count());  // NaN where both miss
+  const Eigen::VectorXd lengths = Eigen::VectorXd::LinSpaced(5000, 0, 3);
+  const WalkEnds w1 = m.walk(c1.faces, c1.barycentric, d, lengths, 1);
+  const WalkEnds w2 = m.walk(c1.faces, c1.barycentric, d, lengths, 2);
+  REQUIRE(w1.faces == w2.faces);
+  REQUIRE(w1.points == w2.points);
+  REQUIRE(w1.directions == w2.directions);
+  REQUIRE(w1.walked == w2.walked);
+}
+
+TEST_CASE("batch queries validate their arguments, naming them") {
+  const Mesh m = mesh_of(test::icosphere(1));
+  auto message = [](const std::function<void()>& f) -> std::string {
+    try {
+      f();
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  Points3 p = Points3::Zero(3, 3);
+  p(1, 2) = std::numeric_limits<double>::infinity();
+  REQUIRE(message([&] { m.closest(p); }) == "points: row 1 (0, 0, inf) is not finite");
+  Points3 d = Points3::Ones(3, 3);
+  d.row(2).setZero();
+  REQUIRE(message([&] { m.raycast(Points3::Zero(3, 3), d); }) == "directions: row 2 is zero");
+  REQUIRE(message([&] { m.raycast(Points3::Zero(2, 3), d); }) ==
+          "directions: 3 rows for 2 origins");
+  FaceIndices f = FaceIndices::Zero(3);
+  Points3 b = Points3::Constant(3, 3, 1.0 / 3);
+  const Eigen::VectorXd lengths = Eigen::VectorXd::Ones(3);
+  b.row(0) << -0.1, 0.6, 0.5;
+  REQUIRE(message([&] { m.walk(f, b, Points3::Ones(3, 3), lengths); }).find("negative") !=
+          std::string::npos);
+  b.row(0).setConstant(1.0 / 3);
+  REQUIRE(message([&] { m.walk(f, b, Points3::Ones(3, 3), -lengths); }) ==
+          "lengths: row 0 is -1; a length is finite and >= 0");
+  Points3 normal = m.face_normals().topRows(1).replicate(3, 1);
+  REQUIRE(message([&] { m.walk(f, b, normal, lengths); }).find("has no component along face 0") !=
+          std::string::npos);
+  REQUIRE_NOTHROW(m.walk(f, b, normal, Eigen::VectorXd::Zero(3)));
+  f[1] = -1;
+  REQUIRE(message([&] { m.walk(f, b, Points3::Ones(3, 3), lengths); }) ==
+          "faces: row 1 is face -1, out of range for 80 faces");
+}
