@@ -51,12 +51,12 @@ add_library(fgrasp_core STATIC
   cpp/src/outside_quality.cpp
   cpp/src/polytope6.cpp
   cpp/src/sampling.cpp
+  cpp/src/tolerance.cpp
   cpp/src/mesh.cpp
   cpp/src/mesh_bvh.cpp
   cpp/src/mesh_io.cpp
   cpp/src/mesh_repair.cpp
   cpp/src/mesh_walk.cpp
-  cpp/src/tolerance.cpp
 )
 add_library(fgrasp::core ALIAS fgrasp_core)
 set_target_properties(fgrasp_core PROPERTIES EXPORT_NAME core)
@@ -68,10 +68,10 @@ target_link_libraries(fgrasp_core
   PUBLIC Eigen3::Eigen $<TARGET_NAME_IF_EXISTS:OpenMP::OpenMP_CXX>
   PRIVATE Qhull::qhull_r CGAL::CGAL)
 target_compile_options(fgrasp_core PRIVATE
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter>)
 # The watertight ray test needs a - b and b - a to round to exact negatives: no fused multiply-add.
 set_source_files_properties(cpp/src/mesh_bvh.cpp PROPERTIES
   COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>")
-  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter>)
 
 # The C++ package: find_package(fgrasp CONFIG) and target_link_libraries(... fgrasp::core).
 # Everything here is install component "dev"; the wheel installs only "python" (the module).
