@@ -81,6 +81,8 @@ py::array_t<double> wrenches_py(const Array& contacts, const Array& normals, dou
 void define_quality(py::module_& m) {
   m.attr("QUALITY_REL_TOL") = kQualityRelTol;
   m.attr("MAX_MAGNITUDE") = kMaxMagnitude;
+  m.attr("MAX_EDGES") = kMaxEdges;
+  m.attr("MAX_CONTACTS") = kMaxContacts;
   m.def("quality_batch", &quality_batch_py, py::arg("contacts"), py::arg("normals"), py::arg("mus"),
         py::arg("centers"), py::arg("tangents"), py::arg("edges"), py::arg("torque_scale"),
         py::arg("want"), py::arg("method"), py::arg("mu_per_grasp"), py::arg("threads"),

@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "fgrasp/sampling.hpp"
+#include "fgrasp/tolerance.hpp"
 
 namespace py = pybind11;
 using namespace fgrasp;
@@ -34,6 +35,7 @@ py::tuple sample_generic_py(Index count, int contacts, double radius, const std:
 }  // namespace
 
 void define_sampling(py::module_& m) {
+  m.attr("MAX_SAMPLES") = kMaxSamples;
   m.def("sample_generic", &sample_generic_py, py::arg("count"), py::arg("contacts"),
         py::arg("radius"), py::arg("normals"), py::arg("seed"), py::arg("threads"),
         "Grasps from D(r): (contacts, normals), each (count, contacts, 3).");

@@ -32,6 +32,7 @@ void validate(const GraspBatchView& b, const std::vector<double>& mus,
   if (b.count < 0) throw std::invalid_argument("contacts: negative batch size");
   if (b.count > 0 && b.contacts_per_grasp < 1)
     throw std::invalid_argument("contacts: a grasp needs at least one contact");
+  detail::validate_contact_count(b.contacts_per_grasp);
   const Index m = b.contacts_per_grasp;
   for (Index g = 0; g < b.count; ++g) {
     const double* z = center_of(b, g);

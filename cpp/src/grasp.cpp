@@ -35,9 +35,9 @@ void validate_mu(double mu) {
 }
 
 void validate(const WrenchOptions& options) {
-  if (options.edges < 3) {
+  if (options.edges < 3 || options.edges > kMaxEdges) {
     std::ostringstream s;
-    s << "edges: a linearised cone needs at least 3 edges, got " << options.edges;
+    s << "edges: expected an integer in [3, " << kMaxEdges << "], got " << options.edges;
     fail(s.str());
   }
   if (!std::isfinite(options.torque_scale) || options.torque_scale <= 0.0 ||
@@ -52,6 +52,7 @@ void validate(const WrenchOptions& options) {
 void validate(const Grasp& g) {
   const Index m = g.contacts.rows();
   if (m == 0) fail("contacts: a grasp needs at least one contact");
+  detail::validate_contact_count(m);
   if (g.normals.rows() != m) {
     std::ostringstream s;
     s << "normals: expected " << m << " rows (one per contact), got " << g.normals.rows();
@@ -72,6 +73,14 @@ void validate(const Grasp& g) {
 }
 
 namespace detail {
+
+void validate_contact_count(Index m) {
+  if (m > kMaxContacts) {
+    std::ostringstream s;
+    s << "contacts: expected at most " << kMaxContacts << " contacts per grasp, got " << m;
+    fail(s.str());
+  }
+}
 
 void validate_center(const double* center, Index g) {
   if (center && !(Eigen::Map<const Vec3>(center).cwiseAbs().maxCoeff() <= kMaxMagnitude)) {

@@ -180,7 +180,9 @@ bool Polytope6::reset(const double* points, Index count, const int* simplex, dou
 [[gnu::always_inline]] inline bool Polytope6::link(std::uint64_t key, int code) {
   const size_t mask = table_.size() - 1;
   size_t h = static_cast<size_t>((key * 0x9E3779B97F4A7C15ull) >> table_shift_);
-  for (;; h = (h + 1) & mask) {
+  // cone() sizes the table to 12 slots per horizon ridge, far more than it stores: a free slot
+  // always comes within the table's size.
+  for (size_t probe = 0; probe <= mask; ++probe, h = (h + 1) & mask) {
     Slot& slot = table_[h];
     if (slot.stamp != stamp_) {
       slot.stamp = stamp_;
@@ -199,6 +201,7 @@ bool Polytope6::reset(const double* points, Index count, const int* simplex, dou
     --pending_;
     return true;
   }
+  return false;
 }
 
 Polytope6::Insert Polytope6::cone(int p) {
@@ -317,7 +320,8 @@ bool Polytope6::build_hull() {
       if (!is_vertex[q]) assign(q, first, 7);
   }
   std::vector<int>& orphans = orphans_;
-  for (;;) {
+  // Every pass makes one more point a vertex, and no vertex is ever outside again.
+  for (Index pass = 0; pass <= count_; ++pass) {
     int seed = -1;
     for (int f = 0; f < static_cast<int>(facets_.size()) && seed < 0; ++f)
       if (facets_[f].alive && outside_head_[f] >= 0) seed = f;
@@ -359,6 +363,7 @@ bool Polytope6::build_hull() {
     // A point beyond a removed facet that is still outside is beyond one of the new ones.
     for (int q : orphans) assign(q, new_facets_.data(), new_facets_.size());
   }
+  return false;
 }
 
 }  // namespace fgrasp::detail

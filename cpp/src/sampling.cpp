@@ -8,6 +8,8 @@
 #include <omp.h>
 #endif
 
+#include "fgrasp/tolerance.hpp"
+
 namespace fgrasp {
 
 namespace {
@@ -40,8 +42,16 @@ Vec3 by_angles(SplitMix64& rng) {
 
 void sample_generic(Index count, int contacts, double radius, NormalLaw law, std::uint64_t seed,
                     int threads, MatrixRM& contacts_out, MatrixRM& normals_out) {
-  if (count < 0) throw std::invalid_argument("count: must be >= 0");
-  if (contacts < 1) throw std::invalid_argument("contacts: must be >= 1");
+  if (count < 0 || count > kMaxSamples) {
+    std::ostringstream s;
+    s << "count: expected an integer in [0, " << kMaxSamples << "], got " << count;
+    throw std::invalid_argument(s.str());
+  }
+  if (contacts < 1 || contacts > kMaxContacts) {
+    std::ostringstream s;
+    s << "contacts: expected an integer in [1, " << kMaxContacts << "], got " << contacts;
+    throw std::invalid_argument(s.str());
+  }
   if (!std::isfinite(radius) || radius <= 0.0) {
     std::ostringstream s;
     s << "radius: must be finite and > 0, got " << radius;

@@ -6,6 +6,9 @@ import numpy.typing as npt
 __version__: str
 QUALITY_REL_TOL: float
 MAX_MAGNITUDE: float
+MAX_EDGES: int
+MAX_CONTACTS: int
+MAX_SAMPLES: int
 
 def quality_batch(
     contacts: npt.NDArray[np.float64],

@@ -1,6 +1,8 @@
 #pragma once
-// Seeded random grasps for the C++ tests.
+// Seeded random grasps for the C++ tests, and what a bad call throws.
 #include <random>
+#include <stdexcept>
+#include <string>
 
 #include "fgrasp/grasp.hpp"
 
@@ -20,6 +22,17 @@ inline Grasp random_grasp(std::mt19937_64& rng, int m, double r = 2.0) {
     g.normals.row(i) = n.normalized().transpose();
   }
   return g;
+}
+
+/// The message of the std::invalid_argument that f() throws, or "no exception".
+template <class F>
+std::string invalid_argument_of(F&& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "no exception";
 }
 
 }  // namespace fgrasp::test

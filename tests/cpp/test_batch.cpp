@@ -2,6 +2,8 @@
 #include <random>
 
 #include "fgrasp/batch.hpp"
+#include "fgrasp/sampling.hpp"
+#include "fgrasp/tolerance.hpp"
 #include "helpers.hpp"
 
 using namespace fgrasp;
@@ -94,4 +96,31 @@ TEST_CASE("an empty batch gives an empty result; a bad grasp names itself") {
   } catch (const std::invalid_argument& e) {
     REQUIRE_THAT(e.what(), Catch::Contains("normals: grasp 4, contact 1"));
   }
+}
+
+TEST_CASE("a batch and a sample are bounded in edges, contacts per grasp and count") {
+  const auto message = [](auto&& f) { return test::invalid_argument_of(f); };
+  const Batch b = random_batch(2, kMaxContacts + 1, 35);
+  REQUIRE_NOTHROW(validate(b.view(kMaxContacts), {0.5}, WrenchOptions{3, 1.0}));
+  REQUIRE(message([&] { validate(b.view(kMaxContacts + 1), {0.5}, {}); }) ==
+          "contacts: expected at most 256 contacts per grasp, got 257");
+  MatrixRM out;
+  REQUIRE(message([&] {
+            BatchOptions o;
+            o.wrench.edges = 1025;
+            quality_batch(b.view(kMaxContacts + 1), {0.5}, o, Want::Quality, out);
+          }) == "edges: expected an integer in [3, 1024], got 1025");
+  MatrixRM c, n;
+  REQUIRE(message([&] {
+            sample_generic(Index{1} << 62, 3, 2.0, NormalLaw::Uniform, 1, 1, c, n);
+          }) == "count: expected an integer in [0, 2147483647], got 4611686018427387904");
+  REQUIRE(message([&] { sample_generic(-1, 3, 2.0, NormalLaw::Uniform, 1, 1, c, n); }) ==
+          "count: expected an integer in [0, 2147483647], got -1");
+  REQUIRE(message([&] {
+            sample_generic(1, kMaxContacts + 1, 2.0, NormalLaw::Uniform, 1, 1, c, n);
+          }) == "contacts: expected an integer in [1, 256], got 257");
+  REQUIRE(message([&] { sample_generic(1, 0, 2.0, NormalLaw::Uniform, 1, 1, c, n); }) ==
+          "contacts: expected an integer in [1, 256], got 0");
+  sample_generic(2, kMaxContacts, 2.0, NormalLaw::Uniform, 1, 1, c, n);
+  REQUIRE(c.cols() == 3 * kMaxContacts);
 }

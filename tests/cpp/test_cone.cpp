@@ -3,6 +3,7 @@
 
 #include "fgrasp/cone.hpp"
 #include "fgrasp/grasp.hpp"
+#include "fgrasp/tolerance.hpp"
 #include "helpers.hpp"
 
 using namespace fgrasp;
@@ -63,14 +64,7 @@ TEST_CASE("wrench points are (f, s (c - z) x f), contact-major") {
 TEST_CASE("bad grasps and options throw invalid_argument naming the argument") {
   std::mt19937_64 rng(3);
   const Grasp good = test::random_grasp(rng, 3);
-  auto message = [](auto&& f) {
-    try {
-      f();
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string("no exception");
-  };
+  const auto message = [](auto&& f) { return test::invalid_argument_of(f); };
   Grasp g = good;
   g.normals.row(1).setZero();
   REQUIRE_THAT(message([&] { wrench_points(g, 0.5); }), Catch::StartsWith("normals"));
@@ -88,4 +82,22 @@ TEST_CASE("bad grasps and options throw invalid_argument naming the argument") {
   g = good;
   g.center(2) = INFINITY;
   REQUIRE_THAT(message([&] { wrench_points(g, 0.5); }), Catch::StartsWith("center"));
+}
+
+TEST_CASE("edges and contacts per grasp are bounded, with messages naming the argument") {
+  std::mt19937_64 rng(4);
+  const Grasp one = test::random_grasp(rng, 1);
+  const auto message = [](auto&& f) { return test::invalid_argument_of(f); };
+  REQUIRE(wrench_points(one, 0.5, WrenchOptions{kMaxEdges, 1.0}).rows() == kMaxEdges);
+  REQUIRE(message([&] { wrench_points(one, 0.5, WrenchOptions{100000, 1.0}); }) ==
+          "edges: expected an integer in [3, 1024], got 100000");
+  REQUIRE(message([&] { wrench_points(one, 0.5, WrenchOptions{2147483647, 1.0}); }) ==
+          "edges: expected an integer in [3, 1024], got 2147483647");
+  REQUIRE(message([&] { wrench_points(one, 0.5, WrenchOptions{2, 1.0}); }) ==
+          "edges: expected an integer in [3, 1024], got 2");
+  const Grasp most = test::random_grasp(rng, kMaxContacts);
+  REQUIRE(wrench_points(most, 0.5, WrenchOptions{3, 1.0}).rows() == 3 * kMaxContacts);
+  const Grasp many = test::random_grasp(rng, kMaxContacts + 1);
+  REQUIRE(message([&] { wrench_points(many, 0.5); }) ==
+          "contacts: expected at most 256 contacts per grasp, got 257");
 }

@@ -37,7 +37,8 @@ struct BatchOptions {
 /// true to stop (the batch then returns false and the output is partial).
 using InterruptPoll = std::function<bool(Index done)>;
 
-/// Checks every grasp of the batch (finite values, non-zero normals, tangents not parallel).
+/// Checks every grasp of the batch (finite values, non-zero normals, tangents not parallel) and
+/// the limits of tolerance.hpp (edges, contacts per grasp).
 /// @throws std::invalid_argument naming the argument and the first offending grasp and contact.
 void validate(const GraspBatchView& batch, const std::vector<double>& mus,
               const WrenchOptions& options);

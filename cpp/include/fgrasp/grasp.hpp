@@ -17,14 +17,15 @@ struct Grasp {
 
 /// How wrench points are built from a grasp.
 struct WrenchOptions {
-  int edges = 8;              ///< cone edges l per contact, l >= 3
+  int edges = 8;              ///< cone edges l per contact, in [3, kMaxEdges]
   double torque_scale = 1.0;  ///< torque multiplier (GraspIt: 1 / max radius); the paper uses 1
 };
 
 /// The wrench points w_ij = (f_ij, torque_scale * (c_i - z) x f_ij), (m * edges, 6), contact-major
 /// (rows i*l .. i*l + l - 1 belong to contact i). Paper Sec. II-A.
-/// @throws std::invalid_argument on bad shapes, non-finite values, mu < 0, edges < 3, a zero
-///         normal or a tangent parallel to its normal (messages name the argument).
+/// @throws std::invalid_argument on bad shapes, non-finite values, mu < 0, edges outside
+///         [3, kMaxEdges], more than kMaxContacts contacts, a zero normal or a tangent parallel
+///         to its normal (messages name the argument).
 Wrenches wrench_points(const Grasp& grasp, double mu, const WrenchOptions& options = {});
 
 /// Checks a grasp's shapes and values; the message names the offending argument.
@@ -34,6 +35,10 @@ void validate(const WrenchOptions& options);
 void validate_mu(double mu);
 
 namespace detail {
+/// Checks the number of contacts of a grasp against kMaxContacts (tolerance.hpp).
+/// @throws std::invalid_argument "contacts: expected at most ..." if there are more.
+void validate_contact_count(Index m);
+
 /// Checks the centre of mass of grasp g (null: the origin, nothing to check).
 /// @throws std::invalid_argument "center: grasp g ..." if it is not finite or beyond kMaxMagnitude.
 void validate_center(const double* center, Index g);

@@ -19,7 +19,8 @@ enum class NormalLaw {
 ///
 /// Grasp g is drawn from its own generator seeded by (seed, g), so the output is the same for any
 /// thread count and any prefix of a larger sample is the smaller sample.
-/// @throws std::invalid_argument if count < 0, contacts < 1 or radius is not finite and > 0.
+/// @throws std::invalid_argument if count is outside [0, kMaxSamples], contacts outside
+///         [1, kMaxContacts] (tolerance.hpp) or radius is not finite and > 0.
 void sample_generic(Index count, int contacts, double radius, NormalLaw law, std::uint64_t seed,
                     int threads, MatrixRM& contacts_out, MatrixRM& normals_out);
 

@@ -1,5 +1,6 @@
 #pragma once
-// The one tolerance policy of fgrasp. Every quality path (qhull, and the fast paths) uses it.
+// The one tolerance policy of fgrasp, and the limits on the size of its input. Every quality path
+// (qhull, and the fast paths) uses them.
 #include "fgrasp/types.hpp"
 
 namespace fgrasp {
@@ -32,6 +33,15 @@ inline constexpr double kRankRelTol = 1e-10;
 /// Beyond it squared norms and hull determinants would overflow or underflow in doubles and the
 /// quality would be silently wrong, so such input is rejected instead (std::invalid_argument).
 inline constexpr double kMaxMagnitude = 1e50;
+
+/// Limits on the size of the input, so that memory and time stay bounded: cone edges per contact
+/// in [3, kMaxEdges], at most kMaxContacts contacts per grasp (so at most kMaxEdges * kMaxContacts
+/// wrench rows per hull; a hull's cost grows steeply with its rows, about a minute for 3 contacts
+/// of 1024 edges) and at most kMaxSamples grasps per sample_generic call. Beyond them the core
+/// throws std::invalid_argument naming the argument.
+inline constexpr int kMaxEdges = 1024;
+inline constexpr int kMaxContacts = 256;
+inline constexpr Index kMaxSamples = 2147483647;  // 2^31 - 1
 
 /// Absolute tolerance band for a wrench set: kQualityRelTol * max(1, max row norm).
 /// The floor of 1 keeps the band meaningful for tiny wrench sets (forces have unit normal
