@@ -99,6 +99,7 @@ if(BUILD_PYTHON_BINDINGS)
     cpp/bindings/module.cpp
     cpp/bindings/quality.cpp
     cpp/bindings/sampling.cpp
+    cpp/bindings/mesh.cpp
   )
   target_link_libraries(_core PRIVATE fgrasp_core)
   # The version has one home, project() above; pyproject.toml reads it from there too.

@@ -5,10 +5,12 @@ namespace py = pybind11;
 
 void define_quality(py::module_& m);
 void define_sampling(py::module_& m);
+void define_mesh(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
-  m.doc() = "fgrasp compiled core: wrench points and the L1 grasp quality (use the fgrasp package)";
+  m.doc() = "fgrasp compiled core: grasp quality, sampling and meshes (use the fgrasp package)";
   m.attr("__version__") = FGRASP_VERSION;
   define_quality(m);
   define_sampling(m);
+  define_mesh(m);
 }

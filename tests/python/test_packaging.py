@@ -57,37 +57,86 @@ def _split_top_level(text: str) -> list[str]:
     return [p.strip() for p in parts]
 
 
-def _module_signatures() -> dict[str, list[tuple[str, bool]]]:
-    """name -> [(parameter, has default)] from pybind11's signature line of each function."""
-    out = {}
+Signature = list[tuple[str, bool]]
+
+
+def _signature(name: str, doc: str) -> Signature:
+    """[(parameter, has default)] from pybind11's signature line (the first of ``__doc__``)."""
+    line = doc.splitlines()[0]
+    m = re.match(rf"{name}\((.*)\) ->", line)
+    assert m, line
+    return [(p.split(":")[0].strip(), "=" in p) for p in _split_top_level(m.group(1))]
+
+
+def _class_members(cls: type) -> dict[str, object]:
+    """A pybind11 class's methods, static methods and properties, as the stub lists them."""
+    methods, static, properties = {}, {}, set()
+    for name, attr in vars(cls).items():
+        if name.startswith("_") and name != "__init__":
+            continue
+        if isinstance(attr, property):
+            properties.add(name)
+        elif isinstance(attr, staticmethod):
+            static[name] = _signature(name, attr.__func__.__doc__)
+        elif callable(attr):
+            methods[name] = _signature(name, attr.__doc__)
+    return {"methods": methods, "static": static, "properties": properties}
+
+
+def _module_signatures() -> tuple[dict[str, Signature], dict[str, dict[str, object]]]:
+    """The module's functions and classes, each function as [(parameter, has default)]."""
+    functions, classes = {}, {}
     for name, obj in vars(_core).items():
         if name.startswith("_") or not callable(obj):
             continue
-        line = obj.__doc__.splitlines()[0]
-        m = re.match(rf"{name}\((.*)\) ->", line)
-        assert m, line
-        out[name] = [(p.split(":")[0].strip(), "=" in p) for p in _split_top_level(m.group(1))]
-    return out
+        if isinstance(obj, type):
+            classes[name] = _class_members(obj)
+        else:
+            functions[name] = _signature(name, obj.__doc__)
+    return functions, classes
 
 
-def _stub_signatures() -> tuple[dict[str, list[tuple[str, bool]]], set[str]]:
+def _stub_function(node: ast.FunctionDef) -> Signature:
+    args = node.args.args
+    defaults = [False] * (len(args) - len(node.args.defaults)) + [True] * len(node.args.defaults)
+    return [(a.arg, d) for a, d in zip(args, defaults)]
+
+
+def _stub_class(node: ast.ClassDef) -> dict[str, object]:
+    methods, static, properties = {}, {}, set()
+    for item in node.body:
+        if not isinstance(item, ast.FunctionDef):
+            continue
+        decorators = {d.id for d in item.decorator_list if isinstance(d, ast.Name)}
+        if "property" in decorators:
+            properties.add(item.name)
+        elif "staticmethod" in decorators:
+            static[item.name] = _stub_function(item)
+        else:
+            methods[item.name] = _stub_function(item)
+    return {"methods": methods, "static": static, "properties": properties}
+
+
+def _stub_signatures() -> tuple[dict[str, Signature], dict[str, dict[str, object]], set[str]]:
     tree = ast.parse(Path(fgrasp.__file__).with_name("_core.pyi").read_text())
-    functions, constants = {}, set()
+    functions, classes, constants = {}, {}, set()
     for node in tree.body:
         if isinstance(node, ast.FunctionDef):
-            args = node.args.args
-            defaults = [False] * (len(args) - len(node.args.defaults)) + [True] * len(
-                node.args.defaults
-            )
-            functions[node.name] = [(a.arg, d) for a, d in zip(args, defaults)]
+            functions[node.name] = _stub_function(node)
+        elif isinstance(node, ast.ClassDef):
+            classes[node.name] = _stub_class(node)
         elif isinstance(node, ast.AnnAssign):
             constants.add(node.target.id)
-    return functions, constants
+    return functions, classes, constants
 
 
 def test_type_stub_matches_the_compiled_module():
-    functions, constants = _stub_signatures()
-    assert functions == _module_signatures()
+    # Functions, constants and classes: each class's methods and static methods with their
+    # parameter names and which have defaults, and its property names.
+    functions, classes, constants = _stub_signatures()
+    module_functions, module_classes = _module_signatures()
+    assert functions == module_functions
+    assert classes == module_classes
     module_constants = {
         k for k, v in vars(_core).items() if not k.startswith("_") and not callable(v)
     } | {"__version__"}
