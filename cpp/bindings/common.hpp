@@ -3,10 +3,14 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
 
 #include "fgrasp/batch.hpp"
 
@@ -21,6 +25,19 @@ inline std::string shape_of(const py::array& a) {
   for (py::ssize_t i = 0; i < a.ndim(); ++i) s << (i ? ", " : "") << a.shape(i);
   s << (a.ndim() == 1 ? ",)" : ")");
   return s.str();
+}
+
+/// A numpy array of the given (C-order) shape over the buffer of the core's result `m`, without a
+/// copy: the matrix moves to the heap, and a capsule, the array's base, deletes it with the array.
+template <class Matrix>
+py::array_t<double> owning_array(Matrix&& m, const std::vector<py::ssize_t>& shape) {
+  using Owned = std::decay_t<Matrix>;
+  if (m.size() == 0) return py::array_t<double>(shape);  // no buffer to hand over
+  auto owned = std::make_unique<Owned>(std::forward<Matrix>(m));
+  double* data = owned->data();
+  py::capsule base(owned.get(), [](void* p) { delete static_cast<Owned*>(p); });
+  owned.release();  // the capsule owns it now
+  return py::array_t<double>(shape, data, base);
 }
 
 /// Batch arrays (N, m, 3) for contacts, normals and tangents, centers (N, 3) or (1, 3).

@@ -55,9 +55,8 @@ py::array_t<double> quality_batch_py(const Array& contacts, const Array& normals
     finished = quality_batch(view, mus, options, wanted, out, python_interrupted);
   }
   if (!finished) throw py::error_already_set();
-  py::array_t<double> result({out.rows(), out.cols()});
-  std::copy(out.data(), out.data() + out.size(), result.mutable_data());
-  return result;
+  const std::vector<py::ssize_t> shape{out.rows(), out.cols()};
+  return bindings::owning_array(std::move(out), shape);
 }
 
 py::array_t<double> wrenches_py(const Array& contacts, const Array& normals, double mu,
@@ -66,14 +65,13 @@ py::array_t<double> wrenches_py(const Array& contacts, const Array& normals, dou
                                 double torque_scale) {
   const auto arrays = bindings::batch_arrays(contacts, normals, centers, tangents);
   const GraspBatchView view = arrays.view();
-  WrenchOptions options{edges, torque_scale};
-  validate(view, {mu}, options);
-  py::array_t<double> result({view.count * view.contacts_per_grasp * edges, Index{6}});
-  for (Index g = 0; g < view.count; ++g) {
-    const Wrenches w = wrench_points(view, g, mu, options);
-    std::copy(w.data(), w.data() + w.size(), result.mutable_data() + g * w.size());
+  Wrenches w;
+  {
+    py::gil_scoped_release nogil;
+    w = wrench_points(view, mu, WrenchOptions{edges, torque_scale});
   }
-  return result;
+  const std::vector<py::ssize_t> shape{w.rows(), 6};
+  return bindings::owning_array(std::move(w), shape);
 }
 
 }  // namespace

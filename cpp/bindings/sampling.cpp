@@ -1,9 +1,5 @@
-#include <pybind11/numpy.h>
-#include <pybind11/pybind11.h>
-
-#include <algorithm>
-
 #include "fgrasp/sampling.hpp"
+#include "common.hpp"
 #include "fgrasp/tolerance.hpp"
 
 namespace py = pybind11;
@@ -25,12 +21,9 @@ py::tuple sample_generic_py(Index count, int contacts, double radius, const std:
     py::gil_scoped_release nogil;
     sample_generic(count, contacts, radius, law, seed, threads, c, n);
   }
-  auto to_array = [&](const MatrixRM& m) {
-    py::array_t<double> a({count, static_cast<Index>(contacts), Index{3}});
-    std::copy(m.data(), m.data() + m.size(), a.mutable_data());
-    return a;
-  };
-  return py::make_tuple(to_array(c), to_array(n));
+  const std::vector<py::ssize_t> shape{count, contacts, 3};
+  return py::make_tuple(bindings::owning_array(std::move(c), shape),
+                        bindings::owning_array(std::move(n), shape));
 }
 }  // namespace
 

@@ -23,6 +23,15 @@ Vec3 center_vec(const GraspBatchView& b, Index g) {
   const double* c = center_of(b, g);
   return c ? Vec3(c[0], c[1], c[2]) : Vec3::Zero();
 }
+
+// The wrenches of grasp g into out ((m * edges) x 6, row-major); the batch is validated.
+void fill_grasp(const GraspBatchView& b, Index g, double mu, const WrenchOptions& options,
+                double* out) {
+  const Index m = b.contacts_per_grasp;
+  detail::fill_wrenches(b.contacts + 3 * g * m, b.normals + 3 * g * m,
+                        b.tangents ? b.tangents + 3 * g * m : nullptr, center_vec(b, g), m, mu,
+                        options, out);
+}
 }  // namespace
 
 void validate(const GraspBatchView& b, const std::vector<double>& mus,
@@ -47,11 +56,16 @@ void validate(const GraspBatchView& b, const std::vector<double>& mus,
 }
 
 Wrenches wrench_points(const GraspBatchView& b, Index g, double mu, const WrenchOptions& options) {
-  const Index m = b.contacts_per_grasp;
-  Wrenches w(m * options.edges, 6);
-  detail::fill_wrenches(b.contacts + 3 * g * m, b.normals + 3 * g * m,
-                        b.tangents ? b.tangents + 3 * g * m : nullptr, center_vec(b, g), m, mu,
-                        options, w.data());
+  Wrenches w(b.contacts_per_grasp * options.edges, 6);
+  fill_grasp(b, g, mu, options, w.data());
+  return w;
+}
+
+Wrenches wrench_points(const GraspBatchView& b, double mu, const WrenchOptions& options) {
+  validate(b, {mu}, options);
+  const Index rows = b.contacts_per_grasp * options.edges;
+  Wrenches w(b.count * rows, 6);
+  for (Index g = 0; g < b.count; ++g) fill_grasp(b, g, mu, options, w.data() + 6 * g * rows);
   return w;
 }
 

@@ -124,3 +124,13 @@ TEST_CASE("a batch and a sample are bounded in edges, contacts per grasp and cou
   sample_generic(2, kMaxContacts, 2.0, NormalLaw::Uniform, 1, 1, c, n);
   REQUIRE(c.cols() == 3 * kMaxContacts);
 }
+
+TEST_CASE("the stacked wrench points of a batch are its grasps' own, grasp-major") {
+  const Batch b = random_batch(7, 3, 36);
+  const WrenchOptions o{5, 0.7};
+  const Wrenches all = wrench_points(b.view(3), 0.4, o);
+  REQUIRE(all.rows() == 7 * 3 * 5);
+  for (Index g = 0; g < 7; ++g)
+    REQUIRE(all.middleRows(g * 15, 15) == wrench_points(b.view(3), g, 0.4, o));
+  REQUIRE_THROWS_AS(wrench_points(b.view(3), -1.0, o), std::invalid_argument);
+}

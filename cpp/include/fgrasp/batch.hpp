@@ -55,4 +55,9 @@ bool quality_batch(const GraspBatchView& batch, const std::vector<double>& mus,
 Wrenches wrench_points(const GraspBatchView& batch, Index g, double mu,
                        const WrenchOptions& options);
 
+/// Wrench points of every grasp of a batch at friction mu, stacked grasp-major
+/// ((N * m * edges) x 6). Validates first (see validate).
+/// @throws std::invalid_argument as validate.
+Wrenches wrench_points(const GraspBatchView& batch, double mu, const WrenchOptions& options);
+
 }  // namespace fgrasp
