@@ -110,6 +110,10 @@ endif()
 if(BUILD_BENCHMARKS)
   add_executable(fgrasp_bench bench/fgrasp_bench.cpp)
   target_link_libraries(fgrasp_bench PRIVATE fgrasp_core)
+  # Meshes against CGAL's own AABB tree in the same process.
+  add_executable(fgrasp_bench_mesh bench/fgrasp_bench_mesh.cpp)
+  target_link_libraries(fgrasp_bench_mesh PRIVATE fgrasp_core CGAL::CGAL)
+  target_include_directories(fgrasp_bench_mesh PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 endif()
 
 if(BUILD_TESTS)
