@@ -5,6 +5,9 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <type_traits>
+#include <utility>
+#include <vector>
 
 #include "common.hpp"
 #include "fgrasp/mesh.hpp"
@@ -45,12 +48,20 @@ Eigen::Map<const FaceIndices> faces_arg(const py::object& a, Indices& keep) {
   return {keep.data(), keep.shape(0)};
 }
 
+// A result as a numpy array: float results hand their buffer over (bindings::owning_array),
+// index and flag arrays are copied (they are small beside the points).
 template <typename Matrix>
-py::array_t<typename Matrix::Scalar> to_numpy(const Matrix& m, bool vector = false) {
-  using T = typename Matrix::Scalar;
-  py::array_t<T> a = vector ? py::array_t<T>(m.size()) : py::array_t<T>({m.rows(), m.cols()});
-  std::copy(m.data(), m.data() + m.size(), a.mutable_data());
-  return a;
+py::array to_numpy(Matrix&& m, bool vector = false) {
+  using T = typename std::decay_t<Matrix>::Scalar;
+  const std::vector<py::ssize_t> shape =
+      vector ? std::vector<py::ssize_t>{m.size()} : std::vector<py::ssize_t>{m.rows(), m.cols()};
+  if constexpr (std::is_same_v<T, double>) {
+    return bindings::owning_array(std::forward<Matrix>(m), shape);
+  } else {
+    py::array_t<T> a(shape);
+    std::copy(m.data(), m.data() + m.size(), a.mutable_data());
+    return a;
+  }
 }
 
 // A read-only view of an array the mesh owns; the mesh object stays alive while the view does.
@@ -58,12 +69,6 @@ template <typename Matrix>
 py::array view(const Matrix& m, py::handle owner) {
   py::array a(py::dtype::of<typename Matrix::Scalar>(), {m.rows(), m.cols()}, m.data(), owner);
   py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
-  return a;
-}
-
-py::array_t<double> vec_to_numpy(const Vec3& v) {
-  py::array_t<double> a(3);
-  std::copy(v.data(), v.data() + 3, a.mutable_data());
   return a;
 }
 
@@ -82,8 +87,8 @@ Mesh load(const std::string& path) {
   return Mesh::load(path);
 }
 
-py::array_t<double> normals_at(const Mesh& m, const py::object& faces, const Array& barycentric,
-                               bool smooth) {
+py::array normals_at(const Mesh& m, const py::object& faces, const Array& barycentric,
+                     bool smooth) {
   Indices keep;
   const auto f = faces_arg(faces, keep);
   const auto b = rows3(barycentric, "barycentric", f.size());
@@ -92,7 +97,7 @@ py::array_t<double> normals_at(const Mesh& m, const py::object& faces, const Arr
     py::gil_scoped_release nogil;
     n = m.normals_at(f, b, smooth);
   }
-  return to_numpy(n);
+  return to_numpy(std::move(n));
 }
 
 py::tuple sample(const Mesh& m, Index count, std::uint64_t seed, int threads) {
@@ -101,7 +106,8 @@ py::tuple sample(const Mesh& m, Index count, std::uint64_t seed, int threads) {
     py::gil_scoped_release nogil;
     s = m.sample(count, seed, threads);
   }
-  return py::make_tuple(to_numpy(s.points), to_numpy(s.faces, true), to_numpy(s.barycentric));
+  return py::make_tuple(to_numpy(std::move(s.points)), to_numpy(s.faces, true),
+                        to_numpy(std::move(s.barycentric)));
 }
 
 py::tuple closest(const Mesh& m, const Array& points, int threads) {
@@ -111,8 +117,8 @@ py::tuple closest(const Mesh& m, const Array& points, int threads) {
     py::gil_scoped_release nogil;
     c = m.closest(p, threads);
   }
-  return py::make_tuple(to_numpy(c.points), to_numpy(c.faces, true), to_numpy(c.barycentric),
-                        to_numpy(c.distances, true));
+  return py::make_tuple(to_numpy(std::move(c.points)), to_numpy(c.faces, true),
+                        to_numpy(std::move(c.barycentric)), to_numpy(std::move(c.distances), true));
 }
 
 py::tuple raycast(const Mesh& m, const Array& origins, const Array& directions, int threads) {
@@ -123,8 +129,9 @@ py::tuple raycast(const Mesh& m, const Array& origins, const Array& directions, 
     py::gil_scoped_release nogil;
     h = m.raycast(o, d, threads);
   }
-  return py::make_tuple(to_numpy(h.hit, true), to_numpy(h.t, true), to_numpy(h.points),
-                        to_numpy(h.faces, true), to_numpy(h.barycentric));
+  return py::make_tuple(to_numpy(h.hit, true), to_numpy(std::move(h.t), true),
+                        to_numpy(std::move(h.points)), to_numpy(h.faces, true),
+                        to_numpy(std::move(h.barycentric)));
 }
 
 py::tuple walk(const Mesh& m, const py::object& faces, const Array& barycentric,
@@ -142,9 +149,9 @@ py::tuple walk(const Mesh& m, const py::object& faces, const Array& barycentric,
     py::gil_scoped_release nogil;
     w = m.walk(f, b, d, l, threads);
   }
-  return py::make_tuple(to_numpy(w.faces, true), to_numpy(w.barycentric), to_numpy(w.points),
-                        to_numpy(w.directions), to_numpy(w.walked, true),
-                        to_numpy(w.stopped, true));
+  return py::make_tuple(to_numpy(w.faces, true), to_numpy(std::move(w.barycentric)),
+                        to_numpy(std::move(w.points)), to_numpy(std::move(w.directions)),
+                        to_numpy(std::move(w.walked), true), to_numpy(w.stopped, true));
 }
 }  // namespace
 
@@ -172,12 +179,13 @@ void define_mesh(py::module_& m) {
       .def_property_readonly("area", &Mesh::area)
       .def_property_readonly("volume", &Mesh::volume, "Enclosed volume; NaN for an open mesh.")
       .def_property_readonly(
-          "center_of_mass", [](const Mesh& self) { return vec_to_numpy(self.center_of_mass()); },
+          "center_of_mass",
+          [](const Mesh& self) { return to_numpy(Eigen::VectorXd(self.center_of_mass()), true); },
           "(3,) the volume centroid of a closed mesh, else the area centroid")
       .def_property_readonly("max_radius", &Mesh::max_radius,
                              "Largest vertex distance from the centre of mass.")
       .def_property_readonly(
-          "bounds", [](const Mesh& self) { return to_numpy(self.bounds()); },
+          "bounds", [](const Mesh& self) { return to_numpy(Points3(self.bounds())); },
           "(2, 3): the minimum and the maximum of the vertex coordinates")
       .def_property_readonly(
           "face_normals",
