@@ -17,7 +17,14 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from fgrasp.constants import MAX_MAGNITUDE, METHODS
+from fgrasp.constants import (
+    MAX_CONTACTS,
+    MAX_MAGNITUDE,
+    MAX_SAMPLES,
+    MAX_SENSITIVITY_N,
+    MAX_THREADS,
+    METHODS,
+)
 
 
 def fail(name: str, expected: str, got: Any) -> ValueError:
@@ -94,8 +101,8 @@ def grasp_batch(contacts, normals, center=None, tangents=None) -> GraspBatch:
     single = c.ndim == 2
     if single:
         c = c[None]
-    if c.shape[1] == 0:
-        raise fail("contacts", "at least one contact per grasp", c)
+    if not 1 <= c.shape[1] <= MAX_CONTACTS:
+        raise fail("contacts", f"1 to {MAX_CONTACTS} contacts per grasp", c)
     n = real_array(normals, "normals")
     if single and n.ndim == 2:
         n = n[None]
@@ -192,7 +199,7 @@ def friction_interval(a: Any, b: Any, n: Any) -> tuple[float, float, int]:
     b = friction(b, "b")
     if not b > a:
         raise fail("b", f"b > a = {a:g} (the interval [a, b])", b)
-    return a, b, integer(n, "n", 1)
+    return a, b, integer(n, "n", 1, MAX_SENSITIVITY_N)
 
 
 def flag(x: Any, name: str) -> bool:
@@ -216,7 +223,12 @@ def function(x: Any, name: str) -> Callable:
 
 def threads(x: Any) -> int:
     """OpenMP threads: None (the core's default, all cores) becomes 0."""
-    return 0 if x is None else integer(x, "threads", 1)
+    return 0 if x is None else integer(x, "threads", 1, MAX_THREADS)
+
+
+def count(x: Any, name: str = "count", minimum: int = 0) -> int:
+    """A number of items one call makes, at most MAX_SAMPLES."""
+    return integer(x, name, minimum, MAX_SAMPLES)
 
 
 def method(x: Any) -> str:
@@ -228,12 +240,15 @@ def seed(x: Any, name: str = "seed") -> int:
 
 
 def _bounds_text(minimum, maximum) -> str:
+    def show(x) -> str:
+        return str(x) if isinstance(x, int) else f"{x:g}"
+
     if minimum is not None and maximum is not None:
-        return f" in [{minimum:g}, {maximum:g}]"
+        return f" in [{show(minimum)}, {show(maximum)}]"
     if minimum is not None:
-        return f" >= {minimum:g}"
+        return f" >= {show(minimum)}"
     if maximum is not None:
-        return f" <= {maximum:g}"
+        return f" <= {show(maximum)}"
     return ""
 
 

@@ -7,11 +7,15 @@ read from it here, so both languages share one value. Why each value is what it 
 
 from __future__ import annotations
 
-from fgrasp._core import MAX_MAGNITUDE, QUALITY_REL_TOL
+from fgrasp._core import MAX_CONTACTS, MAX_EDGES, MAX_MAGNITUDE, MAX_SAMPLES, QUALITY_REL_TOL
 
 __all__ = [
     "QUALITY_REL_TOL",
     "MAX_MAGNITUDE",
+    "MAX_EDGES",
+    "MAX_CONTACTS",
+    "MAX_SAMPLES",
+    "MAX_THREADS",
     "EDGES",
     "TORQUE_SCALE",
     "METHOD",
@@ -20,12 +24,15 @@ __all__ = [
     "SENSITIVITY_A",
     "SENSITIVITY_B",
     "SENSITIVITY_N",
+    "MAX_SENSITIVITY_N",
     "MU_MAX",
     "MIN_FRICTION_TOL",
     "FD_STEP",
     "RADIUS_FD_STEP",
     "SAMPLING_GRID",
     "BISECTION_STEPS",
+    "MAX_GRID",
+    "MAX_TRIPLE_CONTACTS",
     "SIMPLEX_TOL",
     "BOUNDARY_TOL",
     "TABLE_I_Q_MINS",
@@ -38,6 +45,10 @@ __all__ = [
 # MAX_MAGNITUDE: friction values, torque scales, coordinates and lever arms above it, and normals or
 # tangents whose norm lies outside [1 / MAX_MAGNITUDE, MAX_MAGNITUDE], are rejected (ValueError):
 # beyond it the hull computations would overflow in doubles.
+# MAX_EDGES (1024), MAX_CONTACTS (256 per grasp), MAX_SAMPLES (2^31 - 1 per call): the sizes the
+# core accepts; beyond them a call would run for hours or exhaust memory, so it is refused.
+MAX_THREADS = 4096
+"""The most OpenMP threads a call may ask for."""
 
 # -- Defaults of the quality (paper Sec. II-A) --------------------------------------------------
 EDGES = 8
@@ -55,6 +66,8 @@ SENSITIVITY_A = 0.2
 SENSITIVITY_B = 1.0
 SENSITIVITY_N = 20
 """The friction interval [a, b] and its n sub-intervals of S^n_{a,b}."""
+MAX_SENSITIVITY_N = 1_000_000
+"""The most sub-intervals of a friction grid (the grid holds n + 1 values)."""
 MU_MAX = 5.0
 """Upper end of the bisection of `fgrasp.min_friction`."""
 MIN_FRICTION_TOL = 1e-6
@@ -75,6 +88,10 @@ SAMPLING_GRID = 60
 """Simpson panels per axis of the area-uniform sampling tables (the moduli paper's 60 x 60)."""
 BISECTION_STEPS = 30
 """Bisection steps inverting each sampling CDF (the moduli paper's 30; 2^-30 of the range)."""
+MAX_GRID = 1024
+"""The finest sampling grid: (2 MAX_GRID + 1)^2 tabulated area elements (34 MB)."""
+MAX_TRIPLE_CONTACTS = 2345
+"""The most contacts whose triples one evaluation takes: C(2345, 3) <= MAX_SAMPLES triples."""
 
 # -- The Dirichlet model (Sec. IV-B) ------------------------------------------------------------
 SIMPLEX_TOL = 1e-9

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from fgrasp import _validate as v
-from fgrasp.constants import EDGES, METHOD, TORQUE_SCALE
+from fgrasp.constants import EDGES, MAX_EDGES, METHOD, TORQUE_SCALE
 
 __all__ = ["QualityOptions"]
 
@@ -32,6 +32,6 @@ class QualityOptions:
     method: str = METHOD
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "edges", v.integer(self.edges, "edges", 3))
+        object.__setattr__(self, "edges", v.integer(self.edges, "edges", 3, MAX_EDGES))
         object.__setattr__(self, "torque_scale", v.positive(self.torque_scale, "torque_scale"))
         object.__setattr__(self, "method", v.method(self.method))

@@ -41,7 +41,7 @@ def evaluate(
         options.method,
         mu_per_grasp,
         v.threads(threads),
-        v.integer(similar, "similar", 1),
+        v.count(similar, "similar", 1),
     )
 
 

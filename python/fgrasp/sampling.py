@@ -6,6 +6,7 @@ import numpy as np
 
 from fgrasp import _core
 from fgrasp import _validate as v
+from fgrasp.constants import MAX_CONTACTS
 
 __all__ = ["sample_generic", "NORMAL_LAWS"]
 
@@ -48,8 +49,8 @@ def sample_generic(
         Contact points and unit inward normals; the centre of mass is the origin.
     """
     return _core.sample_generic(
-        v.integer(count, "count", 0),
-        v.integer(contacts, "contacts", 1),
+        v.count(count),
+        v.integer(contacts, "contacts", 1, MAX_CONTACTS),
         v.positive(radius, "radius"),
         v.choice(normals, "normals", NORMAL_LAWS),
         v.seed(seed),

@@ -93,3 +93,31 @@ def test_a_user_objective_that_raises_is_wrapped_naming_it():
     with pytest.raises(ValueError, match="^objective: the function raised KeyError") as info:
         sy.gradient_ascent(objective, np.full((1, 3, 2), 0.5), steps=1, delta=0.1)
     assert isinstance(info.value.__cause__, KeyError)
+
+
+@pytest.mark.parametrize(
+    "call, name",
+    [
+        (lambda: fgrasp.quality(C, N, 0.5, edges=10**5), "edges"),
+        (lambda: fgrasp.quality(C, N, 0.5, edges=2**40), "edges"),
+        (lambda: fgrasp.quality(C, N, 0.5, threads=2**40), "threads"),
+        (lambda: fgrasp.quality(C, N, 0.5, similar=2**70), "similar"),
+        (lambda: fgrasp.quality(np.zeros((300, 3)), np.ones((300, 3)), 0.5), "contacts"),
+        (lambda: fgrasp.sample_generic(2**62), "count"),
+        (lambda: fgrasp.sample_generic(3, contacts=10**6), "contacts"),
+        (lambda: fgrasp.sensitivity(C, N, n=2**40), "n"),
+        (lambda: SURFACES["box"].sample(2**40), "count"),
+        (lambda: SURFACES["box"].sample(10, grid=10**6), "grid"),
+        (lambda: evaluate_triples(SURFACES["box"], 10**5), "count"),
+        (
+            lambda: sy.ascend(
+                SURFACES["box"], np.full((1, 3, 2), 0.5), 0.5, steps=2**40, delta=0.1
+            ),
+            "steps",
+        ),
+        (lambda: sy.algorithm1(SURFACES["box"], np.full((1, 3, 2), 0.5), N=2**40), "N"),
+    ],
+)
+def test_size_arguments_have_documented_limits(call, name):
+    with pytest.raises(ValueError, match=f"^{name}: expected"):
+        call()

@@ -303,10 +303,10 @@ def test_triple_grasps_gathers_rows():
         ),
         (lambda: SURFACES["jar"].point(np.zeros((4, 3))), r"^uv: expected shape \(\.\.\., 2\)"),
         (lambda: SURFACES["jar"].normal([np.nan, 0.0]), "^uv: expected finite values"),
-        (lambda: SURFACES["jar"].sample(0), "^count: expected an integer >= 1"),
+        (lambda: SURFACES["jar"].sample(0), "^count: expected an integer in \\[1, "),
         (lambda: SURFACES["jar"].sample(2.5), "^count: expected an integer"),
-        (lambda: SURFACES["jar"].sample(10, grid=0), "^grid: expected an integer >= 1"),
-        (lambda: all_triples(-1), "^l: expected an integer >= 0"),
+        (lambda: SURFACES["jar"].sample(10, grid=0), "^grid: expected an integer in \\[1, "),
+        (lambda: all_triples(-1), "^l: expected an integer in \\[0, "),
         (lambda: all_triples(4.0), "^l: expected an integer"),
         (
             lambda: triple_grasps(np.zeros((5, 2)), np.zeros((5, 3)), None, all_triples(5)),
@@ -436,8 +436,8 @@ def test_evaluate_triples_progress_sees_every_block():
 @pytest.mark.parametrize(
     "kw, match",
     [
-        (dict(count=2), "^count: expected an integer >= 3"),
-        (dict(chunk=0), "^chunk: expected an integer >= 1"),
+        (dict(count=2), "^count: expected an integer in \\[3, "),
+        (dict(chunk=0), "^chunk: expected an integer in \\[1, "),
         (dict(mu=[[0.6]]), "^mu: expected a float or a 1-D array"),
     ],
 )

@@ -50,7 +50,7 @@ def plot_simplex_points(
         If ``x`` is not (n, 3), empty or non-finite, or ``max_points < 1``.
     """
     arr = _simplex_points(x)
-    max_points = v.integer(max_points, "max_points", 1)
+    max_points = v.count(max_points, "max_points", 1)
     if arr.shape[0] > max_points:
         arr = arr[np.random.default_rng(seed).choice(arr.shape[0], max_points, replace=False)]
     fig = figure((5.0, 4.5))
@@ -105,8 +105,8 @@ def plot_density_vs_histogram(
     """
     arr = _simplex_points(x)
     a = v.concentrations(alpha, 3)
-    bins = v.integer(bins, "bins", 2)
-    grid = v.integer(grid, "grid", 10)
+    bins = v.integer(bins, "bins", 2, 1000)
+    grid = v.integer(grid, "grid", 10, 4000)
 
     log_norm = special.gammaln(a.sum()) - special.gammaln(a).sum()
     # Grid inside the open simplex so density singularities of alpha < 1 stay finite.

@@ -95,7 +95,7 @@ def fit_dirichlet(
     if n < 2:
         raise v.fail("x", "at least 2 points", f"{n}")
     tol = v.positive(tol, "tol")
-    max_iter = v.integer(max_iter, "max_iter", 1)
+    max_iter = v.count(max_iter, "max_iter", 1)
     method = v.choice(method, "method", ("newton", "fixed-point"))
     boundary = v.choice(boundary, "boundary", ("clip", "drop", "raise"))
     if eps is not None:
@@ -190,6 +190,6 @@ def dirichlet_covariance(alpha: npt.ArrayLike, n: int) -> np.ndarray:
         On a bad ``alpha`` (shape, non-finite, <= 0) or ``n < 1``.
     """
     a = v.concentrations(alpha)
-    n = v.integer(n, "n", 1)
+    n = v.count(n, "n", 1)
     info = np.diag(special.polygamma(1, a)) - special.polygamma(1, a.sum())
     return np.linalg.inv(info) / n

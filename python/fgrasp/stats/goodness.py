@@ -133,9 +133,9 @@ def chi2_test(
         per = int(np.clip(math.floor((n / 5.0) ** (1.0 / (k - 1))), 2, 10))
         bins_t = (per,) * (k - 1)
     elif np.ndim(bins) == 0:
-        bins_t = (v.integer(bins, "bins", 2),) * (k - 1)
+        bins_t = (v.integer(bins, "bins", 2, 1000),) * (k - 1)
     else:
-        bins_t = tuple(v.integer(b, "bins", 1) for b in bins)
+        bins_t = tuple(v.integer(b, "bins", 1, 1000) for b in bins)
         if len(bins_t) != k - 1 or math.prod(bins_t) < 2:
             raise v.fail("bins", f"{k - 1} integers >= 1 with at least 2 cells", bins)
     cells = math.prod(bins_t)
@@ -143,7 +143,7 @@ def chi2_test(
         raise ValueError(
             f"bins: {cells} cells leave {n / cells:.2g} < 5 expected points per cell for n = {n}"
         )
-    n_sim = v.integer(n_sim, "n_sim", 1)
+    n_sim = v.count(n_sim, "n_sim", 1)
     rng = np.random.default_rng(seed)
 
     t_obs = _pearson(arr, a, bins_t)

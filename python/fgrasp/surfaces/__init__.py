@@ -11,7 +11,13 @@ paper Sec. III-B and IV-C; "Grasp Moduli Spaces", Pokorny, Hang, Kragic, RSS 201
 from fgrasp.constants import BISECTION_STEPS, RADIUS_FD_STEP, SAMPLING_GRID
 from fgrasp.surfaces.catalogue import SURFACES, bottle, box, jar, twisted_tube
 from fgrasp.surfaces.parametric import Surface
-from fgrasp.surfaces.triples import TripleEvaluation, all_triples, evaluate_triples, triple_grasps
+from fgrasp.surfaces.triples import (
+    TripleEvaluation,
+    all_triples,
+    evaluate_contacts,
+    evaluate_triples,
+    triple_grasps,
+)
 
 __all__ = [
     "RADIUS_FD_STEP",
@@ -27,4 +33,5 @@ __all__ = [
     "triple_grasps",
     "TripleEvaluation",
     "evaluate_triples",
+    "evaluate_contacts",
 ]

@@ -354,5 +354,29 @@ class Surface(ParameterDomain):
         point, t_u, t_th = self._frame(uv)
         return uv, point, self._inward_normal(t_u, t_th)
 
+    def tessellate(self, nu: int = 64, ntheta: int = 128) -> tuple[FloatArray, np.ndarray]:
+        """A triangle mesh of the surface: ``(vertices (V, 3), faces (F, 3))``.
+
+        The points of an ``(nu + 1) x ntheta`` grid of equal steps in u and theta, each cell
+        cut into two triangles; the ends u = 0 and u = 1 stay open, as the surface is. The faces
+        turn counter-clockwise seen from outside, so `fgrasp.Mesh` of them has the surface's
+        inward normals. Pass the result to `fgrasp.Mesh`.
+        """
+        nu = v.integer(nu, "nu", 1, 2**15)
+        ntheta = v.integer(ntheta, "ntheta", 3, 2**15)
+        u, th = np.meshgrid(
+            np.linspace(0.0, 1.0, nu + 1), np.arange(ntheta) * (_TWO_PI / ntheta), indexing="ij"
+        )
+        vertices = self.point(np.stack([u, th], axis=-1)).reshape(-1, 3)
+        i, j = np.meshgrid(np.arange(nu), np.arange(ntheta), indexing="ij")
+        a, b = i * ntheta + j, i * ntheta + (j + 1) % ntheta  # (u, theta), (u, theta + dtheta)
+        c, d = a + ntheta, b + ntheta  # the same one step up in u
+        # (a, c, d) turns like t_u x t_theta, the inward normal for b > a: reverse it.
+        lower, upper = np.stack([a, d, c], -1), np.stack([a, b, d], -1)
+        faces = np.concatenate([lower.reshape(-1, 3), upper.reshape(-1, 3)])
+        if self.b < self.a:
+            faces = faces[:, ::-1]
+        return vertices, np.ascontiguousarray(faces, dtype=np.int64)
+
     def __repr__(self) -> str:
         return f"Surface(name={self.name!r}, a={self.a}, b={self.b})"

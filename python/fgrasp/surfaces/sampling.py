@@ -21,7 +21,7 @@ from collections.abc import Callable
 import numpy as np
 
 from fgrasp import _validate as v
-from fgrasp.constants import BISECTION_STEPS, SAMPLING_GRID
+from fgrasp.constants import BISECTION_STEPS, MAX_GRID, SAMPLING_GRID
 
 __all__ = ["area_uniform_parameters"]
 
@@ -39,8 +39,8 @@ def area_uniform_parameters(
 
     ``area_element`` maps ``(..., 2)`` parameters to ``(...)`` areas per unit parameter area.
     """
-    count = v.integer(count, "count", 1)
-    grid = v.integer(grid, "grid", 1)
+    count = v.count(count, "count", 1)
+    grid = v.integer(grid, "grid", 1, MAX_GRID)
     rng = np.random.default_rng(seed)
     k = math.isqrt(count - 1) + 1  # ceil(sqrt(count))
     cells = rng.choice(k * k, size=count, replace=False)

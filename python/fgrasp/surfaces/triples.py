@@ -15,13 +15,25 @@ import numpy as np
 import numpy.typing as npt
 
 from fgrasp import _validate as v
-from fgrasp.constants import MU, SENSITIVITY_A, SENSITIVITY_B, SENSITIVITY_N
+from fgrasp.constants import (
+    MAX_TRIPLE_CONTACTS,
+    MU,
+    SENSITIVITY_A,
+    SENSITIVITY_B,
+    SENSITIVITY_N,
+)
 from fgrasp.contact_surface import ContactSurface, check_surface
 from fgrasp.options import QualityOptions
 from fgrasp.quality import evaluate
 from fgrasp.sensitivity import phi_from, sensitivity_of
 
-__all__ = ["all_triples", "triple_grasps", "TripleEvaluation", "evaluate_triples"]
+__all__ = [
+    "all_triples",
+    "triple_grasps",
+    "TripleEvaluation",
+    "evaluate_triples",
+    "evaluate_contacts",
+]
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -31,7 +43,7 @@ def all_triples(l: int) -> npt.NDArray[np.intp]:  # noqa: E741 (the paper's l)
 
     161 700 rows for l = 100 (Sec. III-B).
     """
-    l = v.integer(l, "l", 0)  # noqa: E741
+    l = v.integer(l, "l", 0, MAX_TRIPLE_CONTACTS)  # noqa: E741
     total = math.comb(l, 3)
     flat = np.fromiter(
         itertools.chain.from_iterable(itertools.combinations(range(l), 3)),
@@ -176,18 +188,53 @@ def evaluate_triples(
     TripleEvaluation
     """
     surface = check_surface(surface)
-    count = v.integer(count, "count", 3)
-    chunk = v.integer(chunk, "chunk", 1)
+    count = v.integer(count, "count", 3, MAX_TRIPLE_CONTACTS)
+    coords = surface.sample_coordinates(count, seed)
+    return evaluate_contacts(
+        surface,
+        coords,
+        mu=mu,
+        a=a,
+        b=b,
+        n=n,
+        with_sensitivity=with_sensitivity,
+        chunk=chunk,
+        options=options,
+        threads=threads,
+        progress=progress,
+    )
+
+
+def evaluate_contacts(
+    surface: ContactSurface,
+    coords: npt.ArrayLike,
+    *,
+    mu: float | npt.ArrayLike = MU,
+    a: float = SENSITIVITY_A,
+    b: float = SENSITIVITY_B,
+    n: int = SENSITIVITY_N,
+    with_sensitivity: bool = True,
+    chunk: int = 20_000,
+    options: QualityOptions | None = None,
+    threads: int | None = None,
+    progress: Callable[[Any], Any] | None = None,
+) -> TripleEvaluation:
+    """`evaluate_triples` on given contacts: ``Q_mu`` and ``S`` of all triples of ``coords``
+    ``(l, ...)``, contact coordinates on ``surface`` (at least 3)."""
+    surface = check_surface(surface)
+    coords = surface.check_coordinates(coords, "coords")
+    if coords.ndim != 1 + len(surface.coordinate_shape) or len(coords) < 3:
+        raise v.fail("coords", "the coordinates of at least 3 contacts", coords)
+    chunk = v.count(chunk, "chunk", 1)
     mus, scalar = v.friction_values(mu)
     a, b, n = v.friction_interval(a, b, n)
     with_sensitivity = v.flag(with_sensitivity, "with_sensitivity")
     options = options or QualityOptions()
     mu_out: float | tuple[float, ...] = float(mus[0]) if scalar else tuple(float(x) for x in mus)
 
-    coords = surface.sample_coordinates(count, seed)
     points, normals, tangents = surface.contact_frame(coords)
     center = np.asarray(surface.center_of_mass, dtype=float)
-    triples = all_triples(count)
+    triples = all_triples(len(coords))
     total = len(triples)
     q = np.empty((total,) if scalar else (total, len(mus)))
     s = np.empty(total) if with_sensitivity else None

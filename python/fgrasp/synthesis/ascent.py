@@ -114,7 +114,7 @@ def run_ascent(
 
 
 def check_ascent(steps, delta, h, rule, scheme, steps_name="steps") -> tuple[int, float, float]:
-    steps = v.integer(steps, steps_name, 0)
+    steps = v.count(steps, steps_name, 0)
     delta = v.positive(delta, "delta")
     h = check_step(h)
     v.choice(rule, "rule", RULES)

@@ -89,7 +89,7 @@ def F_mu(
     surface = check_surface(surface)
     x = check_coordinates(surface, coords)
     objective = SignedQuality(surface, v.friction(mu), options or QualityOptions(), threads)
-    return objective(x, similar=v.integer(similar, "similar", 1))
+    return objective(x, similar=v.count(similar, "similar", 1))
 
 
 def H(

@@ -123,7 +123,7 @@ def friction_schedule(mu_start: float = 1.0, mu_end: float = 0.2, N: int = 50) -
     mu_end = v.friction(mu_end, "mu_end")
     if not 0.0 < mu_end < mu_start:
         raise v.fail("mu_end", f"0 < mu_end < mu_start = {mu_start:g} (Algorithm 1)", mu_end)
-    N = v.integer(N, "N", 1)
+    N = v.count(N, "N", 1)
     if N == 1:
         return np.array([mu_end])
     return mu_start - np.arange(N) / (N - 1) * (mu_start - mu_end)

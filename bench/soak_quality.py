@@ -1,0 +1,164 @@
+"""The long soak of the fuzz suite: the invariants of tests/python/test_fuzz.py over hundreds of
+thousands of grasps, in batches.
+
+    python bench/soak_quality.py --grasps 200000 [--qhull-every 10] [--threads 2] [--seed 0]
+
+Every batch is 1000 grasps of one family, contact count and cone size (tests/python/
+grasp_families.py) at all nine friction values. Checked per batch: auto and fast agree on Q^
+(qhull too on every --qhull-every-th batch); force closure is Q > 0; Q = max(Q^, 0); Q is
+non-decreasing in mu; flat sets give the reference -dist(0, aff W); a permutation of the
+contacts and a rigid motion change nothing; 1 and 2 threads give the same bits. Prints the
+throughput and every finding (at most 5 examples per invariant); exits 1 if there is one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+from collections import defaultdict
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "python"))
+import fgrasp  # noqa: E402
+from grasp_families import FAMILIES, FRICTIONS, draw, reference  # noqa: E402
+
+BATCH = 1000
+INVARIANTS = (
+    "fast = auto (Q^)",
+    "qhull = auto (Q^)",
+    "force closure = (Q > 0)",
+    "Q = max(Q^, 0)",
+    "Q non-decreasing in mu",
+    "flat Q^ = -dist(0, aff W)",
+    "permutation invariance",
+    "rigid-motion invariance",
+    "1 thread = 2 threads (bits)",
+)
+
+
+class Tally:
+    """Checks and violations per invariant, with the first few violations as examples."""
+
+    def __init__(self) -> None:
+        self.checked: dict[str, int] = defaultdict(int)
+        self.violations: dict[str, int] = defaultdict(int)
+        self.examples: dict[str, list] = defaultdict(list)
+
+    def record(
+        self, name: str, bad: np.ndarray, label: tuple, got: np.ndarray, want: np.ndarray
+    ) -> None:
+        self.checked[name] += bad.size
+        self.violations[name] += int(bad.sum())
+        for idx in np.argwhere(bad)[: max(0, 5 - len(self.examples[name]))]:
+            i = tuple(int(k) for k in idx)
+            self.examples[name].append((*label, i, float(got[i]), float(want[i])))
+
+
+def soak_batch(
+    tally: Tally, rng: np.random.Generator, family: str, with_qhull: bool, threads: int
+) -> int:
+    """One batch; returns the number of quality evaluations it made."""
+    m = 1 if family == "single" else int(rng.integers(1, 9))
+    edges = int(rng.integers(3, 13))
+    mus = np.array(FRICTIONS)
+    # One cone size and torque scale for the batch (the references must see the same).
+    cases = [replace(draw(rng, family, m), edges=edges, torque_scale=1.0) for _ in range(BATCH)]
+    c = np.stack([x.contacts for x in cases])
+    n = np.stack([x.normals for x in cases])
+    t = np.stack([x.tangents for x in cases])
+    z = np.stack([x.center for x in cases])
+    kw = dict(tangents=t, center=z, edges=edges, threads=threads)
+    label = (family, m, edges)
+    # The agreement band of test_fuzz: 1e-9 x max(1, max |w|) per grasp and friction value
+    # (|f| = sqrt(1 + mu^2), lever arms |c - z|), plus the conditioning of facets spanned by
+    # cone edges only mu apart, 4 eps |w| / mu.
+    arm = np.linalg.norm(c - z[:, None], axis=-1).max(axis=1)
+    scale = np.sqrt(1 + mus**2)[None, :] * (1 + arm)[:, None]
+    with np.errstate(divide="ignore"):
+        band = 1e-9 * scale + np.where(mus > 0, 4 * np.finfo(float).eps * scale / mus, 0.0)
+
+    signed = fgrasp.quality(c, n, mus, signed=True, **kw)
+    unsigned = fgrasp.quality(c, n, mus, **kw)
+    closed = fgrasp.force_closure(c, n, mus, **kw)
+    fast = fgrasp.quality(c, n, mus, signed=True, method="fast", **kw)
+    evaluations = 4
+    tally.record(INVARIANTS[0], np.abs(fast - signed) > band, label, fast, signed)
+    if with_qhull:
+        qhull = fgrasp.quality(c, n, mus, signed=True, method="qhull", **kw)
+        evaluations += 1
+        tally.record(INVARIANTS[1], np.abs(qhull - signed) > band, label, qhull, signed)
+    tally.record(INVARIANTS[2], closed != (unsigned > 0), label, closed.astype(float), unsigned)
+    clipped = np.maximum(signed, 0.0)
+    tally.record(INVARIANTS[3], np.abs(unsigned - clipped) > band, label, unsigned, clipped)
+    order = np.argsort(mus)
+    rise = np.diff(unsigned[:, order], axis=1)
+    tally.record(INVARIANTS[4], rise < -band[:, order[1:]], label, rise, np.zeros_like(rise))
+    expected = np.array(
+        [[np.nan if (r := reference(x, mu)) is None else r for mu in mus] for x in cases]
+    )
+    known = ~np.isnan(expected)
+    tolerance = 1e-10 * np.abs(np.nan_to_num(expected)) + 1e-11
+    off = np.abs(signed - np.nan_to_num(expected)) > tolerance
+    tally.record(INVARIANTS[5], off[known], label, signed[known], expected[known])
+
+    perm = rng.permutation(m)
+    permuted = fgrasp.quality(
+        c[:, perm], n[:, perm], mus, signed=True, **{**kw, "tangents": t[:, perm]}
+    )
+    tally.record(INVARIANTS[6], np.abs(permuted - signed) > band, label, permuted, signed)
+    R = Rotation.random(random_state=int(rng.integers(2**31))).as_matrix()
+    s = rng.normal(size=3)
+    moved = fgrasp.quality(
+        c @ R.T + s, n @ R.T, mus, signed=True, **{**kw, "tangents": t @ R.T, "center": z @ R.T + s}
+    )
+    tally.record(INVARIANTS[7], np.abs(moved - signed) > band, label, moved, signed)
+    one = fgrasp.quality(c, n, mus, signed=True, **{**kw, "threads": 1})
+    tally.record(INVARIANTS[8], one != signed, label, one, signed)
+    return (evaluations + 3) * BATCH * len(mus)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--grasps", type=int, default=200_000)
+    ap.add_argument("--qhull-every", type=int, default=10)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=0)
+    a = ap.parse_args()
+    rng = np.random.default_rng(a.seed)
+    tally = Tally()
+    batches = (a.grasps + BATCH - 1) // BATCH
+    evaluations = 0
+    start = time.perf_counter()
+    for b in range(batches):
+        family = FAMILIES[b % len(FAMILIES)]
+        evaluations += soak_batch(tally, rng, family, b % a.qhull_every == 0, a.threads)
+        if (b + 1) % 20 == 0:
+            print(f"  {b + 1}/{batches} batches, {time.perf_counter() - start:.0f} s", flush=True)
+    elapsed = time.perf_counter() - start
+    grasps = batches * BATCH
+    print(
+        f"machine: {platform.machine()}, {os.cpu_count()} cores; threads {a.threads}; "
+        f"fgrasp {fgrasp.__version__}"
+    )
+    print(
+        f"{grasps} grasps x {len(FRICTIONS)} friction values, {evaluations} quality "
+        f"evaluations in {elapsed:.1f} s: {grasps / elapsed:.0f} grasps/s, "
+        f"{evaluations / elapsed:.0f} evaluations/s"
+    )
+    for name in INVARIANTS:
+        print(
+            f"{name:30s} {tally.checked[name]:>10d} checks, {tally.violations[name]} violations"
+            + "".join(f"\n    {e}" for e in tally.examples[name])
+        )
+    return 1 if sum(tally.violations.values()) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,123 @@
+"""Property-based fuzzing of the quality over every method and want (hypothesis, derandomised).
+
+Grasps of 1 to 8 contacts from the families of `grasp_families`, degenerate ones included, at
+friction values from 0 to 2.5. The budget is short here (FGRASP_FUZZ_EXAMPLES, default 60 per
+property); bench/soak_quality.py runs the same invariants over hundreds of thousands of grasps.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+
+hypothesis = pytest.importorskip("hypothesis")
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+from scipy.spatial.transform import Rotation  # noqa: E402
+
+import fgrasp  # noqa: E402
+from grasp_families import FAMILIES, FRICTIONS, draw, reference  # noqa: E402
+
+METHODS = ("auto", "fast", "qhull")
+FUZZ = settings(
+    max_examples=int(os.environ.get("FGRASP_FUZZ_EXAMPLES", "60")),
+    derandomize=True,
+    database=None,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+grasps = st.builds(
+    lambda seed, family, m: draw(np.random.default_rng(seed), family, m),
+    st.integers(0, 2**32 - 1),
+    st.sampled_from(FAMILIES),
+    st.integers(1, 8),
+)
+frictions = st.sampled_from(FRICTIONS)
+
+
+def _band(case, mu) -> float:
+    """How far two correct answers may differ: 1e-9 of the wrench scale, plus the conditioning
+    of facets spanned by cone edges only mu apart (rounding eps |w| over a spread mu |w|)."""
+    w = fgrasp.wrenches(case.contacts, case.normals, mu, **case.kw)
+    scale = max(1.0, float(np.linalg.norm(w, axis=1).max()))
+    return 1e-9 * scale + (4 * np.finfo(float).eps * scale / mu if mu > 0 else 0.0)
+
+
+@FUZZ
+@given(grasps, frictions)
+def test_every_method_gives_one_answer(case, mu):
+    signed = [
+        fgrasp.quality(case.contacts, case.normals, mu, signed=True, method=m, **case.kw)
+        for m in METHODS
+    ]
+    unsigned = [
+        fgrasp.quality(case.contacts, case.normals, mu, method=m, **case.kw) for m in METHODS
+    ]
+    closed = [
+        fgrasp.force_closure(case.contacts, case.normals, mu, method=m, **case.kw) for m in METHODS
+    ]
+    tol = _band(case, mu)
+    assert max(signed) - min(signed) <= tol, (case.family, signed)
+    assert max(unsigned) - min(unsigned) <= tol
+    assert all(c == closed[0] for c in closed)
+    for q, c in zip(unsigned, closed):
+        assert c == (q > 0)  # force closure is Q > 0, for every method
+        assert q == max(signed[0], 0.0) or abs(q - max(signed[0], 0.0)) <= tol
+
+
+@FUZZ
+@given(grasps, frictions)
+def test_flat_sets_have_minus_the_distance_to_their_affine_hull(case, mu):
+    expected = reference(case, mu)
+    if expected is None:
+        return
+    for m in METHODS:
+        q = fgrasp.quality(case.contacts, case.normals, mu, signed=True, method=m, **case.kw)
+        assert q == pytest.approx(expected, rel=1e-10, abs=1e-11), (case.family, m, mu)
+
+
+@FUZZ
+@given(grasps, st.lists(frictions, min_size=2, max_size=5, unique=True))
+def test_quality_is_non_decreasing_in_mu(case, mus):
+    mus = sorted(mus)
+    for m in METHODS:
+        q = fgrasp.quality(case.contacts, case.normals, mus, method=m, **case.kw)
+        assert np.all(np.diff(q) >= -_band(case, mus[-1]))
+        closed = fgrasp.force_closure(case.contacts, case.normals, mus, method=m, **case.kw)
+        assert np.all(np.diff(closed.astype(int)) >= 0)  # once closed, closed for more friction
+
+
+@FUZZ
+@given(grasps, frictions, st.randoms(use_true_random=False))
+def test_permuting_and_moving_the_grasp_changes_nothing(case, mu, rnd):
+    q0 = fgrasp.quality(case.contacts, case.normals, mu, signed=True, **case.kw)
+    perm = list(range(len(case.contacts)))
+    rnd.shuffle(perm)
+    kw = {**case.kw, "tangents": case.tangents[perm]}
+    q1 = fgrasp.quality(case.contacts[perm], case.normals[perm], mu, signed=True, **kw)
+    R = Rotation.from_rotvec([rnd.uniform(-3, 3) for _ in range(3)]).as_matrix()
+    s = np.array([rnd.uniform(-1, 1) for _ in range(3)])
+    moved = {**case.kw, "tangents": case.tangents @ R.T, "center": case.center @ R.T + s}
+    q2 = fgrasp.quality(case.contacts @ R.T + s, case.normals @ R.T, mu, signed=True, **moved)
+    tol = _band(case, mu)
+    assert abs(q1 - q0) <= tol and abs(q2 - q0) <= tol, (case.family, q0, q1, q2)
+
+
+@FUZZ
+@given(st.lists(grasps, min_size=2, max_size=6), frictions)
+def test_batches_do_not_depend_on_the_thread_count(cases, mu):
+    m = len(cases[0].contacts)
+    same = [c for c in cases if len(c.contacts) == m and c.edges == cases[0].edges]
+    c = np.stack([x.contacts for x in same])
+    n = np.stack([x.normals for x in same])
+    kw = dict(
+        tangents=np.stack([x.tangents for x in same]),
+        center=np.stack([x.center for x in same]),
+        edges=cases[0].edges,
+    )
+    for want in ("quality", "signed"):
+        one = fgrasp.quality(c, n, [mu, 2 * mu + 0.1], signed=want == "signed", threads=1, **kw)
+        two = fgrasp.quality(c, n, [mu, 2 * mu + 0.1], signed=want == "signed", threads=2, **kw)
+        assert np.array_equal(one, two)
