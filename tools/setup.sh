@@ -5,7 +5,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-debian_packages=(g++ libeigen3-dev libqhull-dev libcgal-dev libgmp-dev libmpfr-dev catch2)
+# libcgal-demo ships CGAL's data meshes (data.tar.gz), read by the mesh tests and experiments.
+debian_packages=(g++ libeigen3-dev libqhull-dev libcgal-dev libgmp-dev libmpfr-dev catch2
+  libcgal-demo)
 if ! dpkg -s "${debian_packages[@]}" >/dev/null 2>&1; then
   echo "fgrasp setup: installing Debian packages: ${debian_packages[*]}"
   export DEBIAN_FRONTEND=noninteractive

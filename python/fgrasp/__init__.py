@@ -10,6 +10,7 @@ synthesis live in the subpackages `fgrasp.surfaces`, `fgrasp.synthesis` and `fgr
 from fgrasp import _core
 from fgrasp.constants import MAX_MAGNITUDE, QUALITY_REL_TOL
 from fgrasp.contact_surface import ContactSurface
+from fgrasp.mesh import Mesh, MeshWarning
 from fgrasp.options import QualityOptions
 from fgrasp.quality import force_closure, quality, wrenches
 from fgrasp.sampling import sample_generic
@@ -35,6 +36,8 @@ __all__ = [
     "first_stable_index",
     "QualityOptions",
     "ContactSurface",
+    "Mesh",
+    "MeshWarning",
     "QUALITY_REL_TOL",
     "MAX_MAGNITUDE",
 ]

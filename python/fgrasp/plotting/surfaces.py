@@ -23,18 +23,19 @@ _MESH = (90, 160)  # (u, theta) mesh resolution
 
 
 def _contact_points(surface, contacts: npt.ArrayLike) -> np.ndarray:
+    """Points of contacts given as coordinates of ``surface`` or as points ``(n, 3)``."""
     arr = np.asarray(contacts, dtype=float)
-    if arr.ndim != 2 or arr.shape[1] not in (2, 3):
-        raise v.fail("contacts", "shape (n, 2) of (u, theta) or (n, 3) of points", arr)
-    return surface.point(arr) if arr.shape[1] == 2 else arr
+    shape = tuple(surface.coordinate_shape)
+    if arr.ndim != 2 or arr.shape[1] not in (3, *shape):
+        raise v.fail("contacts", f"shape (n, {shape[0]}) of coordinates or (n, 3) of points", arr)
+    return surface.contact_frame(arr)[0] if arr.shape[1:] == shape else arr
 
 
-def _draw_grasp(ax, surface, grasp, mu: float, color: str) -> None:
+def _draw_grasp(ax, surface, grasp, mu: float, color: str, length: float) -> None:
     g = np.asarray(grasp, dtype=float)
-    if g.ndim != 2 or g.shape[1] != 2:
-        raise v.fail("grasp", "shape (m, 2) of (u, theta)", g)
-    points, normals, tangents = surface.point(g), surface.normal(g), surface.cone_tangent(g)
-    length = 0.18
+    if g.ndim != 2 or g.shape[1:] != tuple(surface.coordinate_shape):
+        raise v.fail("grasp", f"shape (m, {surface.coordinate_shape[0]}) of coordinates", g)
+    points, normals, tangents = surface.contact_frame(g)
     half = math.atan(mu)
     phi = np.linspace(0.0, 2.0 * np.pi, 25)
     rho = np.linspace(0.0, 1.0, 2)
@@ -55,22 +56,16 @@ def _draw_grasp(ax, surface, grasp, mu: float, color: str) -> None:
             edgecolor="none",
         )
         # The approach direction (the paper's red sticks), outside the surface.
-        stick = np.stack([c, c - 0.3 * n])
+        stick = np.stack([c, c - (0.3 / 0.18) * length * n])
         ax.plot(stick[:, 0], stick[:, 1], stick[:, 2], color=color, linewidth=2.5)
         ax.scatter(*c, color=color, s=18, depthshade=False)
 
 
-def _draw(ax, surface, contacts, grasp, mu: float, extra=(), azim: float = -60.0) -> None:
+def _draw_body(ax, surface) -> tuple[np.ndarray, float]:
+    """Draws the surface; returns the centre and radius of the ball to frame."""
     from matplotlib.colors import LightSource
 
-    u = np.linspace(0.0, 1.0, _MESH[0])
-    th = np.linspace(0.0, 2.0 * np.pi, _MESH[1])
-    uv = np.stack(np.meshgrid(u, th, indexing="ij"), axis=-1)
-    p = surface.point(uv)
-    ax.plot_surface(
-        p[..., 0],
-        p[..., 1],
-        p[..., 2],
+    light = dict(
         color=_SURFACE_COLOR,
         shade=True,
         lightsource=LightSource(azdeg=315, altdeg=35),
@@ -78,20 +73,31 @@ def _draw(ax, surface, contacts, grasp, mu: float, extra=(), azim: float = -60.0
         edgecolor="none",
         antialiased=True,
         alpha=0.75,
-        rcount=_MESH[0],
-        ccount=_MESH[1],
     )
+    if hasattr(surface, "faces"):  # a mesh
+        p = surface.vertices
+        ax.plot_trisurf(p[:, 0], p[:, 1], p[:, 2], triangles=surface.faces, **light)
+        return surface.center_of_mass, surface.max_radius
+    u = np.linspace(0.0, 1.0, _MESH[0])
+    th = np.linspace(0.0, 2.0 * np.pi, _MESH[1])
+    p = surface.point(np.stack(np.meshgrid(u, th, indexing="ij"), axis=-1))
+    ax.plot_surface(p[..., 0], p[..., 1], p[..., 2], rcount=_MESH[0], ccount=_MESH[1], **light)
+    return np.zeros(3), 1.0  # the paper's surfaces fit in the unit ball
+
+
+def _draw(ax, surface, contacts, grasp, mu: float, extra=(), azim: float = -60.0) -> None:
+    center, radius = _draw_body(ax, surface)
     if contacts is not None:
         c = _contact_points(surface, contacts)
         ax.scatter(c[:, 0], c[:, 1], c[:, 2], s=3, color=_CONTACT_COLOR, depthshade=False)
+    length = 0.18 * radius
     if grasp is not None:
-        _draw_grasp(ax, surface, grasp, mu, _GRASP_COLOR)
+        _draw_grasp(ax, surface, grasp, mu, _GRASP_COLOR, length)
     for g, color in extra:
-        _draw_grasp(ax, surface, g, mu, color)
-    ax.set_xlim(-1, 1)
-    ax.set_ylim(-1, 1)
-    ax.set_zlim(-1, 1)
-    ax.set_box_aspect((1, 1, 1), zoom=1.35)  # the unit ball fills the panel
+        _draw_grasp(ax, surface, g, mu, color, length)
+    for k, set_lim in enumerate((ax.set_xlim, ax.set_ylim, ax.set_zlim)):
+        set_lim(center[k] - radius, center[k] + radius)
+    ax.set_box_aspect((1, 1, 1), zoom=1.35)  # the ball fills the panel
     ax.view_init(elev=28, azim=azim)
     ax.set_axis_off()
 
@@ -109,13 +115,14 @@ def plot_surface(
 
     Parameters
     ----------
-    surface : fgrasp.surfaces.Surface
+    surface : ContactSurface
+        A parametric `fgrasp.surfaces.Surface` or an `fgrasp.Mesh`.
     path : str or path-like or None
         Output image; None with ``ax`` given only draws.
     contacts : (n, 2) or (n, 3) float, optional
-        Contacts as (u, theta) parameters or as points, drawn as dots.
-    grasp : (m, 2) float, optional
-        Parameters of an example grasp's contacts; each gets a cone of half-angle atan(mu)
+        Contacts as surface coordinates or as points, drawn as dots.
+    grasp : (m, ...) float, optional
+        Coordinates of an example grasp's contacts; each gets a cone of half-angle atan(mu)
         around its inward normal and a stick along the outward normal.
     mu : float
         Friction coefficient, > 0.
@@ -149,7 +156,7 @@ def plot_surfaces_grid(
 
     Parameters
     ----------
-    surfaces_dict : mapping of name to Surface
+    surfaces_dict : mapping of name to ContactSurface
         E.g. ``fgrasp.surfaces.SURFACES`` (bottle, jar / box, twisted tube).
     path : str or path-like
         Output image.
@@ -191,6 +198,7 @@ def plot_surface_statistics(
     highlight: Mapping[str, npt.ArrayLike] | None = None,
     xlim: tuple[float, float] = (0.0, 0.2),
     ylim: tuple[float, float] = (0.0, 0.5),
+    title: str = r"Fig. 6: $(Q_{0.6}, S^{20}_{0.2,1})$ of all contact triples",
 ):
     """Fig. 6: the (Q_0.6, S^20_{0.2,1}) scatter of all triples per surface, on the paper's axes.
 
@@ -222,7 +230,7 @@ def plot_surface_statistics(
         xlim=xlim,
         ylim=ylim,
         highlight=hl,
-        title=r"Fig. 6: $(Q_{0.6}, S^{20}_{0.2,1})$ of all contact triples",
+        title=title,
     )
 
 
