@@ -9,12 +9,23 @@ endif()
 option(BUILD_PYTHON_BINDINGS "Build the fgrasp._core Python module" ON)
 option(BUILD_TESTS "Build the C++ unit tests (ctest)" OFF)
 option(BUILD_BENCHMARKS "Build the fgrasp_bench binary" OFF)
+option(FGRASP_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release)
+endif()
+if(FGRASP_SANITIZE)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    message(FATAL_ERROR "FGRASP_SANITIZE needs GCC or Clang")
+  endif()
+  # Core, module, tests and bench alike; an undefined-behaviour report fails like a memory error.
+  set(FGRASP_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
+  add_compile_options(${FGRASP_SANITIZE_FLAGS})
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(Eigen3 3.3 CONFIG QUIET)
@@ -59,6 +70,12 @@ add_library(fgrasp_core STATIC
   cpp/src/mesh_walk.cpp
 )
 add_library(fgrasp::core ALIAS fgrasp_core)
+if(FGRASP_SANITIZE)
+  # Installed consumers too: Eigen allocates differently under AddressSanitizer, so a matrix the
+  # core allocates must be freed by code compiled the same way.
+  target_compile_options(fgrasp_core INTERFACE ${FGRASP_SANITIZE_FLAGS})
+  target_link_options(fgrasp_core INTERFACE -fsanitize=address,undefined)
+endif()
 set_target_properties(fgrasp_core PROPERTIES EXPORT_NAME core)
 target_include_directories(fgrasp_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
