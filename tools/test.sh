@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Every test: lint, the C++ unit tests (ctest), the Python tests (pytest), and the Python tests
+# Every test: lint, the C++ unit tests (ctest), the Python tests (pytest), the Python tests
 # again against the oldest Python and the minimum versions of numpy, scipy and matplotlib that
-# pyproject.toml declares. Run tools/setup.sh first.
+# pyproject.toml declares, and both suites under ASan and UBSan. Run tools/setup.sh first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$PWD/.venv/bin:$PATH"
@@ -25,3 +25,6 @@ echo "== pytest"
 
 echo "== pytest, minimum versions"
 bash tools/test_minimum.sh
+
+echo "== ctest and pytest under ASan and UBSan"
+bash tools/test_sanitize.sh
