@@ -1,6 +1,7 @@
 #include "certificates.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 namespace fgrasp::detail {
@@ -125,7 +126,12 @@ bool canonical_plane(const Polytope6& poly, const std::array<int, 6>& v, const i
     out = first;
     return true;
   }
-  return poly.plane_through(pick, out);
+  // Points within `check` of a hyperplane need not lie on one facet: beside a nearly collapsed
+  // cone, two facets sharing a ridge can be that close at their points and still differ at the
+  // origin by far more (their offsets by ~check times the ratio of the origin's distance to the
+  // cone's width). Then the six picked may span the neighbour's hyperplane: the facet is left to
+  // the caller's fallback rather than given another facet's offset.
+  return poly.plane_through(pick, out) && std::abs(out.offset - first.offset) <= check;
 }
 
 }  // namespace fgrasp::detail

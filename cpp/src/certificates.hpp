@@ -44,7 +44,9 @@ bool certify_hull(const Polytope6& poly, const Wrenches& points, double check, i
 /// first six of its points (within `check` of it, in label order; label[p] is p's row in W, null:
 /// p itself) whose successive residuals exceed `thin`. So one facet gives the same bits whichever
 /// search found it and whichever of its points it stored (docs/algorithms/fast-quality.md,
-/// "Canonical planes"). False if a plane is too thin to orient.
+/// "Canonical planes"). False if a plane is too thin to orient, or if the six picked span a
+/// hyperplane whose offset differs from that of v's own by more than `check` (a neighbouring facet
+/// beside a nearly collapsed cone: the caller then falls back).
 bool canonical_plane(const Polytope6& poly, const std::array<int, 6>& v, const int* label,
                      double check, double thin, Polytope6::Facet& out);
 

@@ -401,3 +401,90 @@ TEST_CASE("rows closer than the band stand for one; exact duplicates change noth
   CHECK_FALSE(detail::merge_close_rows(w, 1e-10, out));
   CHECK_FALSE(detail::has_close_rows(w, 1e-10));
 }
+
+namespace {
+// Seven contacts whose cones (l = 9) nearly collapse at small mu: two facets of conv W next to
+// one contact share a ridge and lie within 1e-11 of each other's points, yet their offsets differ
+// by 1.2e-6. Q^ by the exact hull (CGAL, the rows read exactly), printed with %.17g.
+Grasp collapsed_cones_case() {
+  Grasp g;
+  g.contacts.resize(7, 3);
+  g.normals.resize(7, 3);
+  g.tangents = Points3(7, 3);
+  g.contacts << -0.65771747068091801, 0.27534025037003601, -0.39349972280246648,
+      0.82348181539098386, -1.5620530620561937, -0.78355294750480109, 1.2509901946595658,
+      -0.020286332556696644, 1.2488070270213834, -0.89583575986211283, -0.47321952910644816,
+      -0.10280176857511705, 0.24281865024612187, -1.6384855289781062, -0.48716140884657505,
+      -0.65138671148262706, 0.32373726147893572, -0.82108939959148219, -0.66753662800499158,
+      -1.7393773485259394, -0.11464663404075051;
+  g.normals << 0.93899203565405498, -0.090860846024702346, -0.33172015862459947,
+      -0.91036456526891485, 0.20690544988621642, 0.35836642296694321, -0.97201943682077396,
+      -0.1357680796094545, -0.19169048750990811, -0.6041080405293584, 0.57910131785359065,
+      0.54744418804843809, 0.55373301262352304, 0.31547213222374082, -0.77062123285118733,
+      -0.19234337217937392, -0.64517199913444767, 0.73943026629394004, -0.89180490599907503,
+      0.34450081268291338, -0.29326302135931348;
+  *g.tangents << -0.0969747050397987, 0.85540216960346782, -0.5088054980246618,
+      -0.14011056546843398, -0.96899172286541768, 0.20352904083305959, -0.20979329022167253,
+      0.86884177408334173, 0.44844257936292881, 0.016985197482111396, -0.67745223899201934,
+      0.73537063236927935, -0.18593977604793627, 0.94893237287704935, 0.2548602585519677,
+      0.3552568904954877, -0.74817029419534631, -0.56038714531931055, -0.0056139339808641631,
+      -0.65658595438140821, -0.75423031512550187;
+  return g;
+}
+
+// Beside nearly collapsed cones the planes of thin simplices carry rounding beyond the
+// certificates' slack; the fast path stays within the band of the exact Q^
+// (docs/algorithms/fast-quality.md, "Degenerate input and fallbacks"), relative to max(1, max|w|).
+constexpr double kThinFacetRel = kQualityRelTol;
+}  // namespace
+
+TEST_CASE("nearly collapsed cones beside a thin facet: the fast Q^ is the exact hull's") {
+  const Grasp g = collapsed_cones_case();
+  const ContactLayout layout{g.contacts.data(), 7, 9};
+  const struct {
+    double mu, exact;
+  } cases[] = {{1e-7, -0.10587683168513737}, {1e-6, -0.10587619280159882},
+               {3e-6, -0.10587477306374804}, {1e-5, -0.10586980401761614},
+               {3e-5, -0.10585560704093977}, {1e-4, -0.10580592103605765}};
+  for (const auto& c : cases) {
+    const Wrenches w = wrench_points(g, c.mu, WrenchOptions{9, 1.0});
+    const double slack = kThinFacetRel * std::max(1.0, w.rowwise().norm().maxCoeff());
+    INFO("mu " << c.mu);
+    // The case the fast path got wrong (by 1.2e-6, the neighbouring facet's offset): its exact
+    // value is recomputed here, the others are the oracle's recorded values.
+    if (c.mu == 1e-6)
+      CHECK(test::exact_oracle(w).signed_quality == Approx(c.exact).epsilon(0).margin(1e-15));
+    for (Method method : {Method::Auto, Method::Fast, Method::Qhull})
+      for (const ContactLayout& l : {ContactLayout{}, layout})
+        CHECK(evaluate(w, method, Want::Signed, l).signed_quality ==
+              Approx(c.exact).epsilon(0).margin(slack));
+  }
+}
+
+TEST_CASE("nearly collapsed cones of random grasps: fast Q^ within its slack of the exact hull") {
+  // Seven contacts, l = 9, mu log-uniform in [1e-7, 1e-4]: rows from about the thin threshold
+  // apart up to well-resolved cones. Where fast and qhull differ by more than the slack, CGAL's
+  // exact hull referees, and the fast path must match it.
+  std::mt19937_64 rng(47);
+  std::normal_distribution<double> gauss;
+  std::uniform_real_distribution<double> unit;
+  int refereed = 0;
+  for (int k = 0; k < 400; ++k) {
+    Grasp g = test::random_grasp(rng, 7);
+    g.tangents = Points3(7, 3);
+    for (int i = 0; i < 7; ++i) g.tangents->row(i) << gauss(rng), gauss(rng), gauss(rng);
+    const double mu = std::pow(10.0, -7.0 + 3.0 * unit(rng));
+    const Wrenches w = wrench_points(g, mu, WrenchOptions{9, 1.0});
+    const ContactLayout layout{g.contacts.data(), 7, 9};
+    const double slack = kThinFacetRel * std::max(1.0, w.rowwise().norm().maxCoeff());
+    const double ref = evaluate(w, Method::Qhull, Want::Signed).signed_quality;
+    INFO("case " << k << ", mu " << mu);
+    for (Method method : {Method::Auto, Method::Fast}) {
+      const double q = evaluate(w, method, Want::Signed, layout).signed_quality;
+      if (std::abs(q - ref) <= slack) continue;
+      ++refereed;
+      CHECK(q == Approx(test::exact_oracle(w).signed_quality).epsilon(0).margin(slack));
+    }
+  }
+  CHECK(refereed <= 2);  // a referee costs seconds; qhull is as close as this nearly always
+}
