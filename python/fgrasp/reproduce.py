@@ -12,14 +12,13 @@ from pathlib import Path
 import numpy as np
 
 from fgrasp import _validate as v
+from fgrasp._files import OutputLock, atomic_write_text
 from fgrasp.experiments import EXPERIMENTS, by_name
 from fgrasp.experiments.base import (
     SCALES,
     Context,
     Experiment,
-    OutputLock,
     Result,
-    atomic_write_text,
     cache_key,
     load_result,
     save_result,

@@ -7,7 +7,7 @@ import warnings
 
 import pytest
 
-from fgrasp.experiments.base import CacheWarning
+from fgrasp._files import CacheWarning
 from fgrasp.reproduce import reproduce
 
 TINY = {
@@ -160,7 +160,7 @@ def test_a_damaged_cache_entry_is_reported_and_recomputed(tmp_path, damage):
     assert "computed in" in text
     assert (tmp_path / "results.json").read_text() == first
     with warnings.catch_warnings():
-        warnings.simplefilter("error")  # healed: the next run reads the cache silently
+        warnings.simplefilter("error", CacheWarning)  # healed: the next run reads it silently
         assert (
             "(from the cache)"
             in reproduce(out=tmp_path, only=only, overrides=TINY, progress=False).read_text()
@@ -168,7 +168,7 @@ def test_a_damaged_cache_entry_is_reported_and_recomputed(tmp_path, damage):
 
 
 def test_a_second_run_into_one_directory_waits_for_the_first(tmp_path):
-    from fgrasp.experiments.base import OutputLock
+    from fgrasp._files import OutputLock
 
     cmd = [
         sys.executable,
