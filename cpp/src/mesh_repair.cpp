@@ -70,9 +70,10 @@ std::array<std::size_t, 3> vertices_of(FaceHandle f, const SurfaceMesh& mesh) {
 
 Vec3 vec(const Point& p) { return {p.x(), p.y(), p.z()}; }
 
-// Steps 1-3 on the soup: exact duplicate points merged, polygons that collapse to fewer than three
-// distinct vertices removed, duplicate polygons (either orientation) removed, pinched polygons
-// split and unreferenced points dropped (CGAL's repair_polygon_soup).
+// Steps 2-5 (docs/algorithms/meshes.md, "Repair") on the soup: exact duplicate points merged,
+// polygons that collapse to fewer than three distinct vertices removed, duplicate polygons (either
+// orientation) removed, pinched polygons split and unreferenced points dropped (CGAL's
+// repair_polygon_soup).
 void repair_soup(std::vector<Point>& points, std::vector<Polygon>& polygons,
                  std::vector<std::string>& repairs) {
   const std::size_t merged = PMP::merge_duplicate_points_in_polygon_soup(points, polygons);
@@ -106,7 +107,7 @@ void repair_soup(std::vector<Point>& points, std::vector<Polygon>& polygons,
                                            "unreferenced vertices"));
 }
 
-// Step 4: one consistent orientation per component; non-manifold vertices and edges are cut apart
+// Step 6: one consistent orientation per component; non-manifold vertices and edges are cut apart
 // by duplicating their points.
 void orient_soup(std::vector<Point>& points, std::vector<Polygon>& polygons,
                  std::vector<std::string>& repairs, std::vector<std::string>& warnings) {
@@ -135,7 +136,7 @@ void orient_soup(std::vector<Point>& points, std::vector<Polygon>& polygons,
   }
 }
 
-// Step 6: polygons become triangles (CGAL's constrained triangulation in the polygon's plane; a
+// Step 8: polygons become triangles (CGAL's constrained triangulation in the polygon's plane; a
 // fan where that fails, e.g. for a polygon far from planar).
 void triangulate(SurfaceMesh& mesh, std::vector<std::string>& repairs,
                  std::vector<std::string>& warnings) {
@@ -160,13 +161,12 @@ void triangulate(SurfaceMesh& mesh, std::vector<std::string>& repairs,
                      "triangles may overlap");
 }
 
-// Step 7: zero-area triangles (collinear vertices, an exact test) go by CGAL's edge collapses and
+// Step 9: zero-area triangles (collinear vertices, an exact test) go by CGAL's edge collapses and
 // flips, which keep the surface closed; any CGAL cannot remove are deleted, leaving a hole.
 void remove_degenerate(SurfaceMesh& mesh, std::vector<std::string>& repairs) {
   std::size_t degenerate = 0;
   for (FaceHandle f : mesh.faces()) degenerate += PMP::is_degenerate_triangle_face(f, mesh);
   if (degenerate) {
-    const std::size_t before = mesh.number_of_faces();
     std::string how = "by edge collapses and flips";
     if (!PMP::remove_degenerate_faces(mesh)) {
       std::vector<FaceHandle> left;
@@ -177,8 +177,7 @@ void remove_degenerate(SurfaceMesh& mesh, std::vector<std::string>& repairs) {
     }
     mesh.collect_garbage();
     repairs.push_back("removed " + counted(degenerate, "zero-area face", "zero-area faces") + " " +
-                      how + " (" + std::to_string(before - mesh.number_of_faces()) +
-                      " fewer faces)");
+                      how);
   }
   if (PMP::remove_isolated_vertices(mesh)) mesh.collect_garbage();
 }
@@ -209,7 +208,7 @@ double signed_volume(const std::vector<FaceHandle>& faces, const SurfaceMesh& me
   return volume;
 }
 
-// Step 9: outward faces. A closed mesh without self-intersections: CGAL's orient_to_bound_a_volume
+// Step 11: outward faces. A closed mesh without self-intersections: CGAL's orient_to_bound_a_volume
 // (nested shells alternate, a hollow ball's inner shell faces inward). Otherwise each connected
 // component on its own faces the way that makes its signed volume positive.
 void orient_outward(SurfaceMesh& mesh, bool closed, bool self_intersecting,
@@ -252,7 +251,7 @@ RepairedMesh repair_unchecked(Soup soup, const Names& names) {
   if (polygons.empty())
     throw std::invalid_argument(names.whole() + ": no face left after removing degenerate faces");
   orient_soup(points, polygons, out.repairs, out.warnings);
-  // Step 5: the soup is now a combinatorial manifold, which is what the conversion requires.
+  // Step 7: the soup is now a combinatorial manifold, which is what the conversion requires.
   SurfaceMesh mesh;
   PMP::polygon_soup_to_polygon_mesh(points, polygons, mesh);
   points = {};
@@ -262,7 +261,7 @@ RepairedMesh repair_unchecked(Soup soup, const Names& names) {
   if (mesh.number_of_faces() == 0)
     throw std::invalid_argument(names.whole() + ": no face left after removing degenerate faces");
 
-  // Step 8: what is kept and only reported.
+  // Step 10: what is kept and only reported.
   std::size_t intersecting = 0, loops = 0, border_edges = 0;
   PMP::self_intersections(mesh, counter(intersecting));
   PMP::extract_boundary_cycles(mesh, counter(loops));
@@ -282,7 +281,7 @@ RepairedMesh repair_unchecked(Soup soup, const Names& names) {
         "outward by its own signed volume" +
         (out.closed ? ", and the volume and centre of mass count overlapping parts twice" : ""));
 
-  // Step 10: arrays. After collect_garbage the indices run from 0 without gaps.
+  // Step 12: arrays. After collect_garbage the indices run from 0 without gaps.
   out.vertices.resize(mesh.number_of_vertices(), 3);
   for (auto v : mesh.vertices()) out.vertices.row(v.idx()) = vec(mesh.point(v)).transpose();
   out.faces.resize(mesh.number_of_faces(), 3);

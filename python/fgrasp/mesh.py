@@ -183,11 +183,26 @@ class Mesh:
         Returns ``(hit, points, normals, faces)``: ``hit`` False where a ray misses (its point
         and normal NaN, its face -1); inward normals.
         """
+        hit, points, faces, bary = self.ray_hits(origins, directions, threads=threads)
+        return hit, points, self.normals_at(faces, bary, smooth=smooth), faces
+
+    def ray_hits(
+        self, origins: npt.ArrayLike, directions: npt.ArrayLike, *, threads: int | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """`raycast` as surface locations: ``(hit, points, faces, barycentric)``, for callers
+        that want both kinds of normal (`normals_at`)."""
         o, d = _points(origins, "origins"), _points(directions, "directions")
         hit, _, points, faces, bary = self._core.raycast(o, d, v.threads(threads))
-        normals = np.full(points.shape, np.nan)
-        normals[hit] = self._normals(faces[hit], bary[hit], smooth)
-        return hit, points, normals, faces
+        return hit, points, faces, bary
+
+    def normals_at(self, faces: np.ndarray, barycentric: np.ndarray, *, smooth: bool = True):
+        """Inward unit normals at surface locations ``(faces (N,), barycentric (N, 3))``; NaN
+        where a face is -1 (a ray that missed)."""
+        faces = np.asarray(faces)
+        normals = np.full((len(faces), 3), np.nan)
+        on = faces >= 0
+        normals[on] = self._normals(faces[on], np.asarray(barycentric)[on], smooth)
+        return normals
 
     def cone_tangent(
         self, points: npt.ArrayLike, normals: npt.ArrayLike | None = None

@@ -142,7 +142,7 @@ class Mesh {
                 const Eigen::Ref<const Points3>& directions,
                 const Eigen::Ref<const Eigen::VectorXd>& lengths, int threads = 0) const;
 
-  struct Data;
+  struct Data;  ///< the arrays, properties and tree (cpp/src/mesh.cpp)
 
  private:
   explicit Mesh(std::shared_ptr<const Data> data);
