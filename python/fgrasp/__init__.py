@@ -13,6 +13,7 @@ from fgrasp.contact_surface import ContactSurface
 from fgrasp.mesh import Mesh, MeshWarning
 from fgrasp.options import QualityOptions
 from fgrasp.quality import force_closure, quality, wrenches
+from fgrasp.robust import RobustQuality, robust_quality
 from fgrasp.sampling import sample_generic
 from fgrasp.sensitivity import (
     first_stable_index,
@@ -34,6 +35,8 @@ __all__ = [
     "min_friction",
     "friction_grid",
     "first_stable_index",
+    "robust_quality",
+    "RobustQuality",
     "QualityOptions",
     "ContactSurface",
     "Mesh",

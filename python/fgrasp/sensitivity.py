@@ -326,6 +326,14 @@ def min_friction(
     tol = v.positive(tol, "tol", None)
     options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
     g = v.grasp_batch(contacts, normals, center, tangents)
+    out = min_friction_of(g, mu_max, tol, options, threads)
+    return float(out[0]) if g.single else out
+
+
+def min_friction_of(
+    g: v.GraspBatch, mu_max: float, tol: float, options: QualityOptions, threads: int | None
+) -> np.ndarray:
+    """`min_friction` of a canonical batch with checked arguments, ``(N,)``."""
     count = len(g)
     out = np.full(count, np.inf)
     closed_max = _per_grasp(g, np.full(count, mu_max), "force_closure", options, threads) > 0
@@ -339,10 +347,9 @@ def min_friction(
         active = np.flatnonzero((hi - lo > tol) & (mid > lo) & (mid < hi))
         if len(active) == 0:
             break
-        closed = (
-            _per_grasp(g.subset(idx[active]), mid[active], "force_closure", options, threads) > 0
-        )
+        sub = g.subset(idx[active])
+        closed = _per_grasp(sub, mid[active], "force_closure", options, threads) > 0
         hi[active] = np.where(closed, mid[active], hi[active])
         lo[active] = np.where(closed, lo[active], mid[active])
     out[idx] = hi
-    return float(out[0]) if g.single else out
+    return out

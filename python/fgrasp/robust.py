@@ -1,0 +1,262 @@
+"""Friction-robust quality: what a grasp is worth when mu is known only as a distribution.
+
+Because ``mu -> Q_mu`` is non-decreasing (nested cones, ``docs/algorithms/sensitivity.md``), the
+metrics peers estimate by sampling friction values have closed forms in the friction law's
+distribution function F and quantile function F^-1:
+
+- the probability of force closure is ``P(mu >= mu_min) = 1 - F(mu_min)``;
+- a quantile of ``Q_mu`` is ``Q`` at ``mu``'s quantile, ``Q(F^-1(alpha))``;
+- the expectation ``E[Q_mu] = integral_0^1 Q(F^-1(p)) dp`` integrates a non-decreasing
+  function of ``p`` that is 0 below ``p_0 = F(mu_min)``: Gauss-Legendre nodes on
+  ``[p_0, 1)`` give the value, and the same nodes, by monotonicity, a certified bracket
+  (``expected_quality_bounds``), refined until it is narrower than ``tol``.
+
+Friction values below 0 (a law with support there, like Dex-Net's Gaussian) count as 0: the
+grasp's quality without friction. ``docs/algorithms/robust.md`` derives the bracket.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from fgrasp import _validate as v
+from fgrasp.constants import EDGES, MAX_MAGNITUDE, METHOD, MU_MAX, TORQUE_SCALE
+from fgrasp.options import QualityOptions
+from fgrasp.quality import evaluate
+
+__all__ = ["RobustQuality", "robust_quality", "robust_quality_on", "check_law", "TAIL", "NODES"]
+
+TAIL = 1e-12
+"""The top probability the expectation leaves out: it integrates up to F^-1(1 - TAIL), as F^-1(1)
+may be infinite (a Gaussian law), i.e. E[Q_mu] of the law truncated at that quantile."""
+_MAX_NODES = 1024
+ROBUST_MIN_FRICTION_TOL = 1e-4
+"""Default bisection tolerance of the minimum friction inside `robust_quality`."""
+NODES = 8
+"""Default Gauss-Legendre nodes: about 100x more accurate than 25-sample Monte Carlo on random
+3-contact grasps at less than its cost (``bench/bench_score.py``)."""
+
+
+@dataclass(frozen=True)
+class RobustQuality:
+    """Friction-robust metrics of N grasps under one friction law.
+
+    Attributes
+    ----------
+    min_friction : (N,) float
+        The least mu at which each grasp is force-closed (`fgrasp.min_friction`; inf: never).
+    p_force_closure : (N,) float
+        ``P(mu >= min_friction) = 1 - F(min_friction)``.
+    expected_quality : (N,) float
+        ``E[Q_mu]`` under the law.
+    expected_quality_bounds : (N, 2) float
+        A certified bracket of ``E[Q_mu]`` (up to the bisection tolerance of ``min_friction``): the
+        monotone bracket of the nodes used, with ``Q(mu_min)`` taken as 0.
+    quantiles : (N, K) float
+        ``Q`` at the law's quantiles ``levels``: the quantiles of ``Q_mu``.
+    levels : (K,) float
+    """
+
+    min_friction: np.ndarray
+    p_force_closure: np.ndarray
+    expected_quality: np.ndarray
+    expected_quality_bounds: np.ndarray
+    quantiles: np.ndarray
+    levels: np.ndarray
+
+
+def check_law(friction, name: str = "friction"):
+    """A frozen scipy.stats distribution (anything with ``cdf`` and ``ppf``), or ValueError."""
+    if not (callable(getattr(friction, "cdf", None)) and callable(getattr(friction, "ppf", None))):
+        raise v.fail(
+            name,
+            "a frozen scipy.stats distribution, e.g. scipy.stats.norm(0.5, 0.1)",
+            type(friction).__name__,
+        )
+    return friction
+
+
+def _mu_at(law, p: np.ndarray) -> np.ndarray:
+    """F^-1(p), clipped below at 0 and above at MAX_MAGNITUDE."""
+    with np.errstate(invalid="ignore"):
+        mu = np.asarray(law.ppf(p), dtype=float)
+    if np.any(np.isnan(mu)):
+        raise v.fail("friction", "a distribution with a quantile function on (0, 1)", "NaN")
+    return np.clip(mu, 0.0, MAX_MAGNITUDE)
+
+
+def robust_quality(
+    contacts: npt.ArrayLike,
+    normals: npt.ArrayLike,
+    friction,
+    *,
+    levels: npt.ArrayLike = (0.05, 0.5),
+    tol: float | None = None,
+    nodes: int = NODES,
+    min_friction: npt.ArrayLike | None = None,
+    min_friction_tol: float = ROBUST_MIN_FRICTION_TOL,
+    mu_max: float = MU_MAX,
+    edges: int = EDGES,
+    center: npt.ArrayLike | None = None,
+    torque_scale: float = TORQUE_SCALE,
+    tangents: npt.ArrayLike | None = None,
+    method: str = METHOD,
+    threads: int | None = None,
+    **contact_model,
+) -> RobustQuality:
+    """Exact friction-robust metrics of grasps under a friction law (see the module docstring).
+
+    Parameters
+    ----------
+    contacts, normals : (m, 3) or (N, m, 3) float
+    friction : frozen scipy.stats distribution
+        The law of the friction coefficient, e.g. ``scipy.stats.norm(0.5, 0.1)`` or
+        ``scipy.stats.uniform(0.2, 0.8)``.
+    levels : (K,) float in (0, 1)
+        The quantile levels of ``Q_mu`` to report (may be empty).
+    tol : float, optional
+        Refine the expectation (doubling the Gauss-Legendre nodes, at most 1024) until its
+        certified bracket is at most ``2 tol`` wide. By default the ``nodes`` are used once: the
+        Gauss-Legendre value is far more accurate than the bracket of the same nodes, which is
+        returned in ``expected_quality_bounds`` either way.
+    nodes : int
+        Gauss-Legendre nodes (>= 2) on ``[F(min_friction), 1 - TAIL]``.
+    min_friction : (N,) float, optional
+        The grasps' minimum friction if already known (`fgrasp.min_friction` with the same
+        options and an ``mu_max`` at least the law's ``1 - TAIL`` quantile); saves its bisection.
+    min_friction_tol : float
+        Tolerance of the minimum-friction bisection otherwise. ``p_force_closure`` is then a
+        lower bound within ``tol * max density of the law`` of the exact value (4e-4 for
+        ``norm(0.5, 0.1)`` at the default 1e-4); ``E[Q_mu]`` moves far less, as ``Q`` is 0 at
+        the threshold.
+    mu_max : float
+        Upper end of the minimum-friction search (it also stops at the law's
+        ``1 - TAIL`` quantile); grasps not force-closed there have ``min_friction = inf`` and
+        ``p_force_closure = 0``.
+    edges, center, torque_scale, tangents, method, threads
+        As in `fgrasp.quality`.
+    **contact_model
+        Contact-model keywords of `fgrasp.quality` (e.g. ``contact=``), passed through.
+
+    Returns
+    -------
+    RobustQuality
+        Arrays for a batch; for one grasp, each field keeps a leading axis of length 1.
+    """
+    from fgrasp.sensitivity import min_friction_of
+
+    law = check_law(friction)
+    lv = v.real_array(levels, "levels", finite=True)
+    if lv.ndim != 1 or np.any((lv <= 0) | (lv >= 1)):
+        raise v.fail("levels", "a 1-D array of levels in (0, 1)", lv)
+    tol = None if tol is None else v.positive(tol, "tol", None)
+    nodes = v.integer(nodes, "nodes", 2, _MAX_NODES)
+    mu_max = v.positive(mu_max, "mu_max", MAX_MAGNITUDE)
+    options = _options(edges, torque_scale, method, contact_model)
+    g = v.grasp_batch(contacts, normals, center, tangents)
+    count = len(g)
+
+    # Friction beyond the law's top quantile is never drawn: the search can stop there.
+    top_mu = float(_mu_at(law, np.array([1.0 - TAIL]))[0])
+    if min_friction is not None:
+        mu_min = v.real_array(min_friction, "min_friction").reshape(-1)
+        if mu_min.shape != (count,) or np.any(np.isnan(mu_min) | (mu_min < 0)):
+            raise v.fail("min_friction", f"{count} values >= 0 (inf: never closed)", mu_min)
+    elif min(mu_max, top_mu) > 0:
+        tol_mu = v.positive(min_friction_tol, "min_friction_tol", None)
+        mu_min = min_friction_of(g, min(mu_max, top_mu), tol_mu, options, threads)
+    else:
+        mu_min = np.full(count, np.inf)
+    # P(max(mu, 0) < mu_min): draws below 0 count as 0, closed when mu_min is 0.
+    p0 = np.ones(count)
+    finite = np.isfinite(mu_min)
+    p0[finite] = np.where(mu_min[finite] > 0, law.cdf(mu_min[finite]), 0.0)
+    p_fc = 1.0 - p0
+    quantiles = np.zeros((count, len(lv)))
+    expected = np.zeros(count)
+    bounds = np.zeros((count, 2))
+    mu_levels = _mu_at(law, lv)
+    todo = np.flatnonzero(p_fc > 0)
+    n_nodes = nodes
+    first = True
+    while len(todo):
+        extra = mu_levels if first else np.zeros(0)
+        value, low, high, at_levels = _expectation(
+            g.subset(todo), law, p0[todo], n_nodes, extra, options, threads
+        )
+        expected[todo], bounds[todo, 0], bounds[todo, 1] = value, low, high
+        if first:
+            # Q is 0 below mu_min, so Q at the levels' quantiles needs no case split.
+            quantiles[todo] = np.where(mu_levels[None, :] >= mu_min[todo, None], at_levels, 0.0)
+            first = False
+        if tol is None:
+            break
+        todo = todo[(high - low) > 2 * tol]
+        n_nodes *= 2
+        if n_nodes > _MAX_NODES:
+            break
+    return RobustQuality(mu_min, p_fc, expected, bounds, quantiles, lv)
+
+
+def robust_quality_on(surface, coords: npt.ArrayLike, friction, **kwargs) -> RobustQuality:
+    """`robust_quality` of grasps given as contact coordinates on a surface or mesh.
+
+    ``coords`` is ``(m, *coordinate_shape)`` or ``(N, m, *coordinate_shape)`` on ``surface`` (a
+    `fgrasp.surfaces.Surface` or `fgrasp.Mesh`); the contact points, inward normals and cone
+    tangents come from its ``contact_frame`` and the centre of mass from the surface. Other
+    keywords are those of `robust_quality` (except ``center`` and ``tangents``).
+    """
+    from fgrasp.contact_surface import check_surface
+
+    surface = check_surface(surface)
+    for key in ("center", "tangents"):
+        if key in kwargs:
+            raise v.fail(key, "no value (the surface gives it)", kwargs[key])
+    x = surface.check_coordinates(coords, "coords")
+    if x.ndim not in (1 + len(surface.coordinate_shape), 2 + len(surface.coordinate_shape)):
+        raise v.fail("coords", "shape (m, ...) or (N, m, ...) of contact coordinates", x)
+    points, normals, tangents = surface.contact_frame(x)
+    center = np.asarray(surface.center_of_mass, dtype=float)
+    return robust_quality(points, normals, friction, center=center, tangents=tangents, **kwargs)
+
+
+def _options(edges, torque_scale, method, contact_model: dict) -> QualityOptions:
+    """QualityOptions with the contact-model keywords of `fgrasp.quality` passed through."""
+    try:
+        return QualityOptions(
+            edges=edges, torque_scale=torque_scale, method=method, **contact_model
+        )
+    except TypeError:
+        unknown = ", ".join(sorted(contact_model))
+        raise v.fail("contact_model", "keywords of fgrasp.quality", unknown) from None
+
+
+def _expectation(g, law, p0: np.ndarray, n: int, extra: np.ndarray, options, threads):
+    """E[Q] over [p0, 1 - TAIL] with n Gauss-Legendre nodes per grasp, the monotone bracket of
+    the same nodes (Q is non-decreasing in p, so over each cell between nodes it lies between
+    its values at the cell's ends; at p0 it is taken as 0), and Q at the friction values
+    ``extra`` shared by all grasps, all in one core call."""
+    x, w = np.polynomial.legendre.leggauss(n)
+    top = 1.0 - TAIL
+    count = len(p0)
+    span = (top - p0)[:, None]
+    p = p0[:, None] + span * 0.5 * (x[None, :] + 1.0)  # (N, n), increasing in each row
+    mu = np.concatenate(
+        [_mu_at(law, np.append(p, np.full((count, 1), top), axis=1)), np.tile(extra, (count, 1))],
+        axis=1,
+    )
+    per = mu.shape[1]
+    rows = np.repeat(np.arange(count), per)
+    values = evaluate(g.subset(rows), mu.ravel(), "quality", options, threads, mu_per_grasp=True)
+    q = values[:, 0].reshape(count, per)
+    q_nodes, q_top, at_extra = q[:, :n], q[:, n], q[:, n + 1 :]
+    value = (q_nodes * (0.5 * span * w[None, :])).sum(axis=1)
+    ends = np.concatenate([p0[:, None], p, np.full((count, 1), top)], axis=1)
+    cells = np.diff(ends, axis=1)  # n + 1 cells between p0, the nodes and the top
+    q_ends = np.concatenate([np.zeros((count, 1)), q_nodes, q_top[:, None]], axis=1)
+    low = (q_ends[:, :-1] * cells).sum(axis=1)
+    high = (q_ends[:, 1:] * cells).sum(axis=1)
+    return np.clip(value, low, high), low, high, at_extra

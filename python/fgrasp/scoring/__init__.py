@@ -1,0 +1,1 @@
+"""`fgrasp score`: grasp files in, per-grasp metrics out, in chunks that survive a kill."""

@@ -1,0 +1,183 @@
+"""Friction-robust metrics against Monte Carlo with 10^6 samples and brute-force quadrature."""
+
+import numpy as np
+import pytest
+from scipy import stats
+
+import fgrasp
+import fgrasp.surfaces
+from conftest import random_grasps
+from fgrasp.robust import TAIL
+from fgrasp.scoring.laws import parse_law
+
+LAWS = [
+    stats.norm(0.5, 0.1),
+    stats.norm(0.5, 0.1**0.5),  # Dex-Net's 0.1 read as a variance
+    stats.uniform(0.2, 0.8),
+    stats.lognorm(0.5, scale=0.5),
+]
+
+
+@pytest.fixture(scope="module")
+def closed_grasps():
+    rng = np.random.default_rng(3)
+    c, n = random_grasps(rng, 400, 3)
+    keep = np.flatnonzero(fgrasp.force_closure(c, n, 1.5))[:3]
+    return c[keep], n[keep]
+
+
+def _q_on(c, n, mus):
+    return np.asarray(fgrasp.quality(c, n, mus))
+
+
+@pytest.mark.parametrize("law", LAWS, ids=lambda d: d.dist.name + str(d.args))
+def test_against_brute_force_quadrature(closed_grasps, law):
+    c, n = closed_grasps
+    r = fgrasp.robust_quality(c, n, law)
+    fine = fgrasp.robust_quality(c, n, law, nodes=64, levels=())
+    p = (np.arange(2000) + 0.5) / 2000  # midpoint rule in the law's probability
+    for i in range(len(c)):
+        mu = np.clip(law.ppf(p), 0, None)
+        mu = np.minimum(mu, law.ppf(1 - TAIL))
+        q = _q_on(c[i], n[i], mu)
+        brute = q.mean()  # Q is 0 below mu_min by itself: no case split in the reference
+        # The default 8 nodes: within 1.5 % (heavy tails) and far better for light ones; 64
+        # nodes agree with the midpoint rule to its own accuracy.
+        assert r.expected_quality[i] == pytest.approx(brute, rel=1.5e-2, abs=1e-5)
+        assert fine.expected_quality[i] == pytest.approx(brute, rel=1e-3, abs=1e-6)
+        low, high = r.expected_quality_bounds[i]
+        assert low - 1e-4 <= brute <= high + 1e-4
+        assert low <= r.expected_quality[i] <= high
+        for level, value in zip(r.levels, r.quantiles[i]):
+            assert value == pytest.approx(_q_on(c[i], n[i], max(law.ppf(level), 0.0)), abs=1e-12)
+        fc = fgrasp.force_closure(c[i], n[i], mu)
+        assert r.p_force_closure[i] == pytest.approx(fc.mean(), abs=2e-3)
+
+
+def test_against_monte_carlo_with_a_million_samples(closed_grasps):
+    """10^6 friction draws per grasp; Q at each draw is bracketed by Q on a fine grid of mu
+    (Q is non-decreasing in mu), so the Monte Carlo mean is known within the bracket without
+    10^6 hull computations."""
+    c, n = closed_grasps
+    law = stats.norm(0.5, 0.1**0.5)
+    r = fgrasp.robust_quality(c, n, law)
+    draws = np.clip(law.rvs(size=10**6, random_state=np.random.default_rng(5)), 0, None)
+    grid = np.linspace(0, draws.max(), 3001)
+    slot = np.searchsorted(grid, draws)
+    for i in range(len(c)):
+        q = _q_on(c[i], n[i], grid)
+        below, above = q[np.maximum(slot - 1, 0)], q[slot]
+        sigma = above.std() / 1e3
+        assert below.mean() - 5 * sigma <= r.expected_quality[i] <= above.mean() + 5 * sigma
+        assert abs(r.p_force_closure[i] - (draws >= r.min_friction[i]).mean()) < 2.5e-3
+        for level, value in zip(r.levels, r.quantiles[i]):
+            k = int(level * len(draws))
+            assert np.sort(below)[k] - 1e-3 <= value <= np.sort(above)[k] + 1e-3
+
+
+def test_tolerance_refines_until_the_bracket_is_narrow(closed_grasps):
+    c, n = closed_grasps
+    r = fgrasp.robust_quality(c, n, stats.uniform(0.2, 0.8), tol=2e-4)
+    width = r.expected_quality_bounds[:, 1] - r.expected_quality_bounds[:, 0]
+    assert np.all(width <= 4e-4 + 1e-15)
+    coarse = fgrasp.robust_quality(c, n, stats.uniform(0.2, 0.8), nodes=4)
+    assert np.all(np.diff(coarse.expected_quality_bounds, axis=1)[:, 0] > width)
+
+
+def test_grasps_never_closed_and_closed_without_friction(rng):
+    c, n = random_grasps(rng, 300, 3)
+    mf = fgrasp.min_friction(c, n)
+    never = np.flatnonzero(~np.isfinite(mf))[:3]
+    r = fgrasp.robust_quality(c[never], n[never], stats.norm(0.5, 0.1))
+    assert np.all(r.p_force_closure == 0) and np.all(r.expected_quality == 0)
+    assert np.all(r.quantiles == 0)
+    # Two contacts on each face of a cube: force-closed without friction, so P = 1.
+    faces = np.concatenate([np.eye(3), -np.eye(3)])
+    cube_c, cube_n = [], []
+    for a in faces:
+        t, s = np.roll(np.abs(a), 1), np.roll(np.abs(a), 2)
+        cube_c += [0.5 * a + 0.2 * t, 0.5 * a - 0.2 * t + 0.1 * s]
+        cube_n += [-a, -a]
+    cube_c, cube_n = np.array(cube_c), np.array(cube_n)
+    r = fgrasp.robust_quality(cube_c, cube_n, stats.norm(0.5, 0.1))
+    assert r.min_friction[0] == 0 and r.p_force_closure[0] == 1.0
+    assert r.expected_quality[0] > 0
+
+
+def test_precomputed_min_friction_gives_the_same_metrics(closed_grasps):
+    c, n = closed_grasps
+    law = stats.norm(0.5, 0.1)
+    mf = fgrasp.min_friction(c, n)
+    a = fgrasp.robust_quality(c, n, law, min_friction=mf)
+    b = fgrasp.robust_quality(c, n, law, min_friction_tol=1e-6)
+    np.testing.assert_allclose(a.expected_quality, b.expected_quality, atol=1e-9)
+    np.testing.assert_allclose(a.p_force_closure, b.p_force_closure, atol=1e-5)
+
+
+def test_on_surfaces_and_meshes():
+    box = fgrasp.surfaces.box()
+    coords = box.sample_coordinates(30, 1).reshape(10, 3, 2)
+    r = fgrasp.robust.robust_quality_on(box, coords, stats.uniform(0.3, 0.6))
+    p, nn, t = box.contact_frame(coords)
+    direct = fgrasp.robust_quality(
+        p, nn, stats.uniform(0.3, 0.6), center=box.center_of_mass, tangents=t
+    )
+    np.testing.assert_array_equal(r.expected_quality, direct.expected_quality)
+    assert np.all(
+        r.expected_quality
+        <= fgrasp.quality(p, nn, 0.9, center=box.center_of_mass, tangents=t) + 1e-12
+    )
+    v = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)
+    f = [
+        [0, 1, 3],
+        [0, 3, 2],
+        [4, 6, 7],
+        [4, 7, 5],
+        [0, 4, 5],
+        [0, 5, 1],
+        [2, 3, 7],
+        [2, 7, 6],
+        [0, 2, 6],
+        [0, 6, 4],
+        [1, 5, 7],
+        [1, 7, 3],
+    ]
+    cube = fgrasp.Mesh(v, f)
+    pts = np.array([[[0.0, 0.3, 0.4], [1.0, 0.6, 0.5], [0.5, 0.0, 0.6], [0.4, 1.0, 0.5]]])
+    r = fgrasp.robust.robust_quality_on(cube, pts, stats.norm(0.5, 0.1))
+    assert r.p_force_closure[0] > 0.9 and r.expected_quality[0] > 0
+
+
+def test_bad_arguments_name_themselves(closed_grasps):
+    c, n = closed_grasps
+    with pytest.raises(ValueError, match="friction: expected a frozen scipy.stats"):
+        fgrasp.robust_quality(c, n, 0.5)
+    with pytest.raises(ValueError, match="levels"):
+        fgrasp.robust_quality(c, n, stats.norm(0.5, 0.1), levels=[0.0, 0.5])
+    with pytest.raises(ValueError, match="nodes"):
+        fgrasp.robust_quality(c, n, stats.norm(0.5, 0.1), nodes=1)
+    with pytest.raises(ValueError, match="min_friction"):
+        fgrasp.robust_quality(c, n, stats.norm(0.5, 0.1), min_friction=[0.1])
+    with pytest.raises(ValueError, match="contact_model"):
+        fgrasp.robust_quality(c, n, stats.norm(0.5, 0.1), no_such_option=1)
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("nosuchlaw(1, 2)", "the name of a scipy.stats distribution"),
+        ("norm(0.5, -1)", "valid parameters of norm"),
+        ("norm(__import__('os'))", "numbers as the parameters"),
+        ("0.5", "a scipy.stats distribution and its parameters"),
+        ("norm(0.5,", "a scipy.stats distribution and its parameters"),
+    ],
+)
+def test_laws_parse_safely(text, message):
+    with pytest.raises(ValueError, match=f"friction: expected {message}"):
+        parse_law(text)
+
+
+def test_laws_parse_positional_and_keyword_parameters():
+    law = parse_law("lognorm(0.5, scale=0.5)")
+    assert law.mean() == pytest.approx(stats.lognorm(0.5, scale=0.5).mean())
+    assert parse_law(" uniform(0.2, 0.8) ").ppf(1) == pytest.approx(1.0)
