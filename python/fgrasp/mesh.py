@@ -81,6 +81,11 @@ class Mesh:
             warnings.warn(f"{name}: {problem}", MeshWarning, stacklevel=3)
         self._axes = _principal_axes(self)
 
+    def __reduce__(self):
+        """Pickles as the repaired vertices and faces (the core object cannot be pickled), so a
+        mesh travels to Dask workers; rebuilding repeats the repair, which changes nothing."""
+        return (_rebuild, (np.array(self.vertices), np.array(self.faces), self.name))
+
     def __repr__(self) -> str:
         closed = "closed" if self.is_closed else "open"
         return (
@@ -289,6 +294,13 @@ class Mesh:
     # -- helpers ---------------------------------------------------------------------------------
     def _normals(self, faces: np.ndarray, bary: np.ndarray, smooth) -> np.ndarray:
         return -self._core.normals_at(faces, bary, v.flag(smooth, "smooth"))
+
+
+def _rebuild(vertices: np.ndarray, faces: np.ndarray, name: str) -> Mesh:
+    """A pickled `Mesh` (see ``Mesh.__reduce__``); its warnings were given when it was built."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MeshWarning)
+        return Mesh(vertices, faces, name=name)
 
 
 def _read_only(a) -> np.ndarray:
