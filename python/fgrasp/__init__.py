@@ -15,6 +15,7 @@ from fgrasp.options import QualityOptions
 from fgrasp.quality import force_closure, quality, wrenches
 from fgrasp.robust import RobustQuality, robust_quality
 from fgrasp.sampling import sample_generic
+from fgrasp.scoring.pipeline import score
 from fgrasp.sensitivity import (
     first_stable_index,
     friction_grid,
@@ -37,6 +38,7 @@ __all__ = [
     "first_stable_index",
     "robust_quality",
     "RobustQuality",
+    "score",
     "QualityOptions",
     "ContactSurface",
     "Mesh",

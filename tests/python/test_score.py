@@ -1,0 +1,371 @@
+"""`fgrasp score`: every input format, every output format, resume after SIGKILL, bad input."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import stats
+
+import fgrasp
+import fgrasp.surfaces
+from fgrasp.scoring.inputs import csv_columns
+from fgrasp.scoring.outputs import read_output
+
+MUS = (0.4, 0.8)
+LAW = "uniform(0.3, 0.6)"
+
+
+@pytest.fixture(scope="module")
+def grasps():
+    c, n = fgrasp.sample_generic(3000, seed=11)
+    keep = np.concatenate([np.flatnonzero(fgrasp.force_closure(c, n, 1.0))[:25], np.arange(15)])
+    return c[keep], n[keep]
+
+
+def _reference(c, n, **geometry):
+    """The columns by the public functions one by one."""
+    q = fgrasp.quality(c, n, list(MUS), **geometry)
+    s = fgrasp.sensitivity(c, n, **geometry)
+    mf = fgrasp.min_friction(c, n, **geometry)
+    r = fgrasp.robust_quality(c, n, stats.uniform(0.3, 0.6), min_friction=mf, **geometry)
+    out = {"q_mu0.4": q[:, 0], "q_mu0.8": q[:, 1], "s": s, "min_friction": mf}
+    out["qhat_mu0.8"] = fgrasp.quality(c, n, 0.8, signed=True, **geometry)
+    out["phi_mu0.4"] = fgrasp.phi_from(q[:, 0], s)
+    out["p_force_closure"], out["expected_q"] = r.p_force_closure, r.expected_quality
+    out["q_p0.5"] = r.quantiles[:, 1]
+    return out
+
+
+def _check(columns, reference):
+    for name, value in reference.items():
+        np.testing.assert_array_equal(columns[name], value, err_msg=name)
+    assert columns["valid"].dtype == bool and columns["valid"].all()
+
+
+def _write_inputs(tmp_path, c, n):
+    files = {}
+    files["npz"] = tmp_path / "g.npz"
+    np.savez(files["npz"], contacts=c, normals=n)
+    files["npy"] = tmp_path / "g.npy"
+    np.save(files["npy"], np.concatenate([c, n], axis=2))
+    files["csv"] = tmp_path / "g.csv"
+    table = np.stack([c, n], axis=2).reshape(len(c), -1)
+    np.savetxt(
+        files["csv"],
+        table,
+        delimiter=",",
+        fmt="%.17g",
+        header=",".join(csv_columns("contacts", c.shape[1])),
+        comments="",
+    )
+    files["json"] = tmp_path / "g.json"
+    files["json"].write_text(json.dumps({"contacts": c.tolist(), "normals": n.tolist()}))
+    return files
+
+
+def test_each_input_format_gives_the_reference_columns(tmp_path, grasps):
+    c, n = grasps
+    reference = _reference(c, n)
+    for kind, path in _write_inputs(tmp_path, c, n).items():
+        result = fgrasp.score(path, mu=MUS, friction=LAW, chunk=30, progress=False)
+        assert result.count == len(c), kind
+        _check(result.columns, reference)
+
+
+@pytest.mark.parametrize("suffix", [".parquet", ".csv", ".npz"])
+def test_each_output_format_round_trips(tmp_path, grasps, suffix):
+    c, n = grasps
+    np.savez(tmp_path / "g.npz", contacts=c, normals=n)
+    memory = fgrasp.score(tmp_path / "g.npz", mu=MUS, friction=LAW, progress=False).columns
+    out = tmp_path / f"scores{suffix}"
+    result = fgrasp.score(tmp_path / "g.npz", out, mu=MUS, friction=LAW, chunk=25, progress=False)
+    assert result.path == out and not Path(str(out) + ".parts").exists()
+    back = read_output(out)
+    assert list(back) == list(memory)
+    for name in memory:
+        np.testing.assert_array_equal(back[name], memory[name], err_msg=name)
+    assert [f.name for f in tmp_path.iterdir() if f.name.endswith(".tmp")] == []
+
+
+def test_surface_coordinates_and_points_on_a_mesh(tmp_path, cube_mesh_file):
+    box = fgrasp.surfaces.SURFACES["box"]
+    coords = box.sample_coordinates(60, 2).reshape(20, 3, 2)
+    np.save(tmp_path / "uv.npy", coords)
+    got = fgrasp.score(
+        tmp_path / "uv.npy", surface="box", mu=MUS, friction=LAW, progress=False
+    ).columns
+    p, nn, t = box.contact_frame(box.check_coordinates(coords))
+    _check(got, _reference(p, nn, center=box.center_of_mass, tangents=t))
+
+    mesh = fgrasp.Mesh.load(cube_mesh_file)
+    points = mesh.sample_coordinates(40, 3).reshape(10, 4, 3)
+    np.savez(tmp_path / "pts.npz", points=points)
+    got = fgrasp.score(
+        tmp_path / "pts.npz", mesh=cube_mesh_file, mu=MUS, friction=LAW, progress=False
+    ).columns
+    p, nn, t = mesh.contact_frame(mesh.check_coordinates(points))
+    _check(got, _reference(p, nn, center=mesh.center_of_mass, tangents=t))
+
+
+@pytest.fixture
+def cube_mesh_file(tmp_path):
+    v = [[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)]
+    f = [
+        [0, 1, 3],
+        [0, 3, 2],
+        [4, 6, 7],
+        [4, 7, 5],
+        [0, 4, 5],
+        [0, 5, 1],
+        [2, 3, 7],
+        [2, 7, 6],
+        [0, 2, 6],
+        [0, 6, 4],
+        [1, 5, 7],
+        [1, 7, 3],
+    ]
+    path = tmp_path / "cube.off"
+    path.write_text(
+        "OFF\n8 12 0\n"
+        + "".join(f"{a} {b} {c}\n" for a, b, c in v)
+        + "".join(f"3 {a} {b} {c}\n" for a, b, c in f)
+    )
+    return path
+
+
+def _run(args, **kw):
+    env = dict(os.environ, PYTHONPATH=str(Path(fgrasp.__file__).parent.parent))
+    return subprocess.run(
+        [sys.executable, "-m", "fgrasp", "score", *map(str, args)],
+        capture_output=True,
+        text=True,
+        env=env,
+        **kw,
+    )
+
+
+def test_a_killed_run_resumes_to_the_same_output(tmp_path):
+    c, n = fgrasp.sample_generic(3000, seed=4)
+    np.save(tmp_path / "g.npy", np.concatenate([c, n], axis=2))
+    args = [
+        tmp_path / "g.npy",
+        "--mu",
+        "0.5",
+        "--columns",
+        "q,min_friction,valid",
+        "--chunk",
+        "50",
+        "--threads",
+        "1",
+        "--no-progress",
+    ]
+    fgrasp.score(
+        tmp_path / "g.npy",
+        tmp_path / "whole.npz",
+        mu=0.5,
+        progress=False,
+        columns=["q", "min_friction", "valid"],
+        chunk=50,
+        threads=1,
+    )
+    out = tmp_path / "killed.npz"
+    env = dict(os.environ, PYTHONPATH=str(Path(fgrasp.__file__).parent.parent))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "fgrasp", "score", *map(str, args), "--out", str(out)],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    parts = Path(str(out) + ".parts")
+    deadline = time.monotonic() + 60
+    while len(list(parts.glob("part-*.npz"))) < 5 and time.monotonic() < deadline:
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    kept = len(list(parts.glob("part-*.npz")))
+    assert 5 <= kept < 60 and not out.exists()
+    again = _run(args + ["--out", out])
+    assert again.returncode == 0, again.stderr
+    assert f"resuming: {kept} of 60 chunks already scored" in again.stderr
+    assert out.read_bytes() == (tmp_path / "whole.npz").read_bytes()
+    assert not parts.exists()
+
+
+def test_other_options_discard_old_parts(tmp_path, grasps):
+    c, n = grasps
+    np.savez(tmp_path / "g.npz", contacts=c, normals=n)
+    parts = tmp_path / "o.npz.parts"
+    parts.mkdir()
+    (parts / "manifest.json").write_text('{"key": "another run"}')
+    np.savez(parts / f"part-{0:012d}.npz", **{"q_mu0.5": np.zeros(10)})
+    notes = []
+    fgrasp.score(
+        tmp_path / "g.npz",
+        tmp_path / "o.npz",
+        mu=0.5,
+        columns=["q"],
+        progress=False,
+        log=notes.append,
+    )
+    assert any("discarding 1 parts" in m for m in notes)
+    np.testing.assert_array_equal(
+        read_output(tmp_path / "o.npz")["q_mu0.5"], fgrasp.quality(c, n, 0.5)
+    )
+
+
+def _bad_inputs(tmp_path, cube):
+    c, n = fgrasp.sample_generic(5, seed=0)
+    cases = []
+
+    def add(name, writer, message, **kw):
+        path = tmp_path / name
+        writer(path)
+        cases.append((path, kw, message))
+
+    add("missing.npz", lambda p: np.savez(p, contacts=c), "the .npz key 'normals', it is missing")
+    nan = c.copy()
+    nan[3, 1, 2] = np.nan
+    add(
+        "nan.npz",
+        lambda p: np.savez(p, contacts=nan, normals=n),
+        "contacts: expected finite values, row 3 has NaN",
+    )
+    add(
+        "shape.npz",
+        lambda p: np.savez(p, contacts=c, normals=n[:, :2]),
+        "normals: expected the shape of contacts",
+    )
+    add("shape.npy", lambda p: np.save(p, c), "expected contacts and normals of shape (N, m, 6)")
+    add("empty.csv", lambda p: p.write_text(""), "the file is empty")
+    header = ",".join(csv_columns("contacts", 3))
+    add(
+        "column.csv",
+        lambda p: p.write_text(header.replace("normal2_y", "n2y") + "\n"),
+        "the column 'normal2_y', it is missing",
+    )
+    add(
+        "text.csv",
+        lambda p: p.write_text(header + "\n" + ",".join(["1"] * 17 + ["x"]) + "\n"),
+        "expected numbers in columns",
+    )
+    add(
+        "nan.csv",
+        lambda p: p.write_text(
+            header
+            + "\n"
+            + ",".join(["1"] * 18)
+            + "\n"
+            + ",".join(["1"] * 5 + ["nan"] + ["1"] * 12)
+            + "\n"
+        ),
+        "column 'normal0_z': expected finite values, row 2",
+    )
+    add(
+        "ragged.json",
+        lambda p: p.write_text('{"contacts": [[[0,0,0]], [[1,1]]], "normals": 1}'),
+        "contacts: expected",
+    )
+    add("list.json", lambda p: p.write_text("[1, 2]"), "expected a JSON object of arrays")
+    add("bad.json", lambda p: p.write_text("{"), "expected JSON")
+    add(
+        "ok.npz",
+        lambda p: np.savez(p, contacts=c, normals=n),
+        "friction: expected the name of a scipy.stats distribution",
+        friction="nosuch(1)",
+    )
+    add(
+        "ok2.npz",
+        lambda p: np.savez(p, contacts=c, normals=n),
+        "mesh: the mesh",
+        mesh=tmp_path / "nothere.off",
+    )
+    add(
+        "uv.npy",
+        lambda p: np.save(p, np.zeros((4, 3, 2))),
+        "surface: expected one of",
+        surface="sphere",
+    )
+    add("poses.npy", lambda p: np.save(p, np.tile(np.eye(4), (3, 1, 1)) * 2), "gripper", mesh=cube)
+    add(
+        "robust.npz",
+        lambda p: np.savez(p, contacts=c, normals=n),
+        "friction: expected a friction law for the robust columns",
+        columns=["robust"],
+    )
+    add("ext.txt", lambda p: p.write_text("1"), "expected a .npz, .npy, .csv, .json")
+    add("zero.npy", lambda p: np.save(p, np.zeros((0, 3, 6))), "the array is empty")
+    return cases
+
+
+def test_malformed_inputs_each_get_their_error(tmp_path, cube_mesh_file):
+    cases = _bad_inputs(tmp_path, cube_mesh_file)
+    for path, kw, message in cases:
+        with pytest.raises(ValueError) as e:
+            fgrasp.score(path, progress=False, **kw)
+        assert message in str(e.value), (path.name, str(e.value))
+        if "mesh" not in kw and "surface" not in kw:
+            assert path.name in str(e.value) or "friction" in str(e.value)
+    with pytest.raises(ValueError, match="no such file"):
+        fgrasp.score(tmp_path / "absent.npz", progress=False)
+    with pytest.raises(ValueError, match="out: expected a .parquet, .csv or .npz file"):
+        fgrasp.score(cases[-1][0], tmp_path / "o.xlsx", progress=False)
+
+
+def test_the_cli_reports_bad_input_in_one_line(tmp_path):
+    (tmp_path / "empty.csv").write_text("")
+    done = _run([tmp_path / "empty.csv", "--out", tmp_path / "o.csv"])
+    assert done.returncode == 2
+    assert done.stderr.count("\n") == 1 and "empty.csv" in done.stderr
+    assert done.stderr.startswith("fgrasp score: error: ")
+    done = _run([tmp_path / "empty.csv", "--mu", "a,b"])
+    assert done.returncode == 2 and "--mu: expected comma-separated numbers" in done.stderr
+
+
+@pytest.mark.skipif(
+    not hasattr(fgrasp, "gripper") and not Path(fgrasp.__file__).with_name("gripper.py").exists(),
+    reason="fgrasp.gripper is not in this tree",
+)
+def test_gripper_poses_acronym_and_graspnet(tmp_path, cube_mesh_file):
+    from fgrasp.gripper import ParallelJaw
+    from fgrasp.io import GraspnetGrasps, write_graspnet
+
+    mesh = fgrasp.Mesh.load(cube_mesh_file)
+    poses = np.tile(np.eye(4), (6, 1, 1))
+    poses[:, :3, 3] = [0.5, 0.5, 0.5]
+    np.save(tmp_path / "poses.npy", poses)
+    got = fgrasp.score(
+        tmp_path / "poses.npy",
+        mesh=cube_mesh_file,
+        gripper="panda",
+        mu=MUS,
+        columns=["q", "valid"],
+        progress=False,
+    ).columns
+    pads = ParallelJaw.panda().contacts(mesh, poses)
+    np.testing.assert_array_equal(got["valid"], pads.valid)
+    k = np.flatnonzero(pads.valid)
+    q = fgrasp.quality(pads.contacts[k], pads.normals[k], 0.4, center=mesh.center_of_mass)
+    np.testing.assert_array_equal(got["q_mu0.4"][k], q)
+    g = GraspnetGrasps(
+        np.ones(6),
+        np.full(6, 0.08),
+        np.full(6, 0.02),
+        np.full(6, 0.02),
+        poses,
+        np.zeros(6, dtype=int),
+    )
+    write_graspnet(tmp_path / "gn.npy", g)
+    got = fgrasp.score(
+        tmp_path / "gn.npy",
+        mesh=cube_mesh_file,
+        gripper="graspnet",
+        columns=["valid"],
+        progress=False,
+    ).columns
+    assert got["valid"].shape == (6,)
