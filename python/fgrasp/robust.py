@@ -33,7 +33,10 @@ TAIL = 1e-12
 """The top probability the expectation leaves out: it integrates up to F^-1(1 - TAIL), as F^-1(1)
 may be infinite (a Gaussian law), i.e. E[Q_mu] of the law truncated at that quantile."""
 _MAX_NODES = 1024
-ROBUST_MIN_FRICTION_TOL = 1e-4
+ROBUST_MIN_FRICTION_TOL = 1e-6
+P_TOL = 1e-4
+"""The minimum-friction bisection inside `robust_quality` also stops a bracket holding less
+probability than this: the error of ``p_force_closure`` is below it."""
 """Default bisection tolerance of the minimum friction inside `robust_quality`."""
 NODES = 8
 """Default Gauss-Legendre nodes: about 100x more accurate than 25-sample Monte Carlo on random
@@ -52,9 +55,9 @@ class RobustQuality:
         ``P(mu >= min_friction) = 1 - F(min_friction)``.
     expected_quality : (N,) float
         ``E[Q_mu]`` under the law.
-    expected_quality_bounds : (N, 2) float
-        A certified bracket of ``E[Q_mu]`` (up to the bisection tolerance of ``min_friction``): the
-        monotone bracket of the nodes used, with ``Q(mu_min)`` taken as 0.
+    expected_quality_bounds : (N, 2) float or None
+        With a ``tol``: a certified bracket of ``E[Q_mu]`` (up to the bisection tolerance of
+        ``min_friction``), the monotone bracket of the nodes used; None without.
     quantiles : (N, K) float
         ``Q`` at the law's quantiles ``levels``: the quantiles of ``Q_mu``.
     levels : (K,) float
@@ -63,7 +66,7 @@ class RobustQuality:
     min_friction: np.ndarray
     p_force_closure: np.ndarray
     expected_quality: np.ndarray
-    expected_quality_bounds: np.ndarray
+    expected_quality_bounds: np.ndarray | None
     quantiles: np.ndarray
     levels: np.ndarray
 
@@ -119,19 +122,21 @@ def robust_quality(
         The quantile levels of ``Q_mu`` to report (may be empty).
     tol : float, optional
         Refine the expectation (doubling the Gauss-Legendre nodes, at most 1024) until its
-        certified bracket is at most ``2 tol`` wide. By default the ``nodes`` are used once: the
-        Gauss-Legendre value is far more accurate than the bracket of the same nodes, which is
-        returned in ``expected_quality_bounds`` either way.
+        certified bracket (``expected_quality_bounds``) is at most ``2 tol`` wide. By default
+        the nodes are used once and no bracket is computed: the Gauss-Legendre value is far more
+        accurate than the bracket of the same nodes.
     nodes : int
-        Gauss-Legendre nodes (>= 2) on ``[F(min_friction), 1 - TAIL]``.
+        Gauss-Legendre nodes (>= 2) on ``[F(min_friction), 1 - TAIL]`` for a grasp closed over
+        the whole law, fewer as ``p_force_closure`` is smaller (``docs/algorithms/robust.md``).
     min_friction : (N,) float, optional
         The grasps' minimum friction if already known (`fgrasp.min_friction` with the same
         options and an ``mu_max`` at least the law's ``1 - TAIL`` quantile); saves its bisection.
     min_friction_tol : float
-        Tolerance of the minimum-friction bisection otherwise. ``p_force_closure`` is then a
-        lower bound within ``tol * max density of the law`` of the exact value (4e-4 for
-        ``norm(0.5, 0.1)`` at the default 1e-4); ``E[Q_mu]`` moves far less, as ``Q`` is 0 at
-        the threshold.
+        Tolerance of the minimum-friction bisection otherwise; a bracket also stops when it
+        holds less than ``P_TOL`` (1e-4) of the law's probability. ``p_force_closure`` is then
+        a lower bound within ``P_TOL`` of the exact value;
+        ``E[Q_mu]`` moves far less, as ``Q`` is 0 at the threshold. ``min_friction`` is then
+        only as precise as ``p_force_closure`` needs; pass `fgrasp.min_friction` in for more.
     mu_max : float
         Upper end of the minimum-friction search (it also stops at the law's
         ``1 - TAIL`` quantile); grasps not force-closed there have ``min_friction = inf`` and
@@ -146,8 +151,6 @@ def robust_quality(
     RobustQuality
         Arrays for a batch; for one grasp, each field keeps a leading axis of length 1.
     """
-    from fgrasp.sensitivity import min_friction_of
-
     law = check_law(friction)
     lv = v.real_array(levels, "levels", finite=True)
     if lv.ndim != 1 or np.any((lv <= 0) | (lv >= 1)):
@@ -167,7 +170,7 @@ def robust_quality(
             raise v.fail("min_friction", f"{count} values >= 0 (inf: never closed)", mu_min)
     elif min(mu_max, top_mu) > 0:
         tol_mu = v.positive(min_friction_tol, "min_friction_tol", None)
-        mu_min = min_friction_of(g, min(mu_max, top_mu), tol_mu, options, threads)
+        mu_min = _min_friction(g, law, min(mu_max, top_mu), tol_mu, options, threads)
     else:
         mu_min = np.full(count, np.inf)
     # P(max(mu, 0) < mu_min): draws below 0 count as 0, closed when mu_min is 0.
@@ -180,25 +183,24 @@ def robust_quality(
     bounds = np.zeros((count, 2))
     mu_levels = _mu_at(law, lv)
     todo = np.flatnonzero(p_fc > 0)
-    n_nodes = nodes
+    n_nodes = _nodes_for(nodes, p_fc[todo])
     first = True
     while len(todo):
         extra = mu_levels if first else np.zeros(0)
         value, low, high, at_levels = _expectation(
-            g.subset(todo), law, p0[todo], n_nodes, extra, options, threads
+            g.subset(todo), law, p0[todo], n_nodes, extra, tol is not None, options, threads
         )
-        expected[todo], bounds[todo, 0], bounds[todo, 1] = value, low, high
+        expected[todo] = value
         if first:
             # Q is 0 below mu_min, so Q at the levels' quantiles needs no case split.
             quantiles[todo] = np.where(mu_levels[None, :] >= mu_min[todo, None], at_levels, 0.0)
             first = False
         if tol is None:
             break
-        todo = todo[(high - low) > 2 * tol]
-        n_nodes *= 2
-        if n_nodes > _MAX_NODES:
-            break
-    return RobustQuality(mu_min, p_fc, expected, bounds, quantiles, lv)
+        bounds[todo, 0], bounds[todo, 1] = low, high
+        wide = ((high - low) > 2 * tol) & (2 * n_nodes <= _MAX_NODES)
+        todo, n_nodes = todo[wide], 2 * n_nodes[wide]
+    return RobustQuality(mu_min, p_fc, expected, None if tol is None else bounds, quantiles, lv)
 
 
 def robust_quality_on(surface, coords: npt.ArrayLike, friction, **kwargs) -> RobustQuality:
@@ -223,6 +225,40 @@ def robust_quality_on(surface, coords: npt.ArrayLike, friction, **kwargs) -> Rob
     return robust_quality(points, normals, friction, center=center, tangents=tangents, **kwargs)
 
 
+def _min_friction(g, law, mu_max: float, tol: float, options, threads) -> np.ndarray:
+    """`fgrasp.min_friction` by bisection, each bracket stopped when it is ``tol`` wide or holds
+    less than ``P_TOL`` of the law's probability: ``p_force_closure`` is then within
+    ``P_TOL`` of exact, and a threshold far in the law's tail costs few force-closure tests."""
+    from fgrasp.sensitivity import _per_grasp
+
+    count = len(g)
+    out = np.full(count, np.inf)
+    closed_max = _per_grasp(g, np.full(count, mu_max), "force_closure", options, threads) > 0
+    closed_zero = _per_grasp(g, np.zeros(count), "force_closure", options, threads) > 0
+    out[closed_zero] = 0.0
+    idx = np.flatnonzero(closed_max & ~closed_zero)
+    lo, hi = np.zeros(len(idx)), np.full(len(idx), mu_max)
+    f_lo, f_hi = np.asarray(law.cdf(lo), dtype=float), np.asarray(law.cdf(hi), dtype=float)
+    while True:
+        mid = 0.5 * (lo + hi)
+        active = np.flatnonzero((hi - lo > tol) & (f_hi - f_lo > P_TOL) & (mid > lo) & (mid < hi))
+        if len(active) == 0:
+            break
+        at = mid[active]
+        closed = _per_grasp(g.subset(idx[active]), at, "force_closure", options, threads) > 0
+        f_mid = np.asarray(law.cdf(at), dtype=float)
+        hi[active], f_hi[active] = (
+            np.where(closed, at, hi[active]),
+            np.where(closed, f_mid, f_hi[active]),
+        )
+        lo[active], f_lo[active] = (
+            np.where(closed, lo[active], at),
+            np.where(closed, f_lo[active], f_mid),
+        )
+    out[idx] = hi
+    return out
+
+
 def _options(edges, torque_scale, method, contact_model: dict) -> QualityOptions:
     """QualityOptions with the contact-model keywords of `fgrasp.quality` passed through."""
     try:
@@ -234,29 +270,57 @@ def _options(edges, torque_scale, method, contact_model: dict) -> QualityOptions
         raise v.fail("contact_model", "keywords of fgrasp.quality", unknown) from None
 
 
-def _expectation(g, law, p0: np.ndarray, n: int, extra: np.ndarray, options, threads):
-    """E[Q] over [p0, 1 - TAIL] with n Gauss-Legendre nodes per grasp, the monotone bracket of
-    the same nodes (Q is non-decreasing in p, so over each cell between nodes it lies between
-    its values at the cell's ends; at p0 it is taken as 0), and Q at the friction values
-    ``extra`` shared by all grasps, all in one core call."""
-    x, w = np.polynomial.legendre.leggauss(n)
+def _nodes_for(nodes: int, width: np.ndarray) -> np.ndarray:
+    """Gauss-Legendre nodes per grasp: ``nodes`` scaled by ``width^(2/3)`` (the probability
+    left above ``F(mu_min)``), rounded up to ``nodes`` over a power of two, at least 2. The
+    rule's error falls like ``n^-1.5`` on these piecewise smooth integrands and grows with the
+    width, so every grasp gets about the absolute accuracy of ``nodes`` nodes
+    over the whole law, and a grasp closed only in the law's tail costs few evaluations."""
+    scaled = nodes * np.cbrt(np.asarray(width, dtype=float) ** 2)
+    steps = np.floor(np.log2(np.maximum(nodes / np.maximum(scaled, 1e-300), 1.0)))
+    return np.maximum(2, nodes // (2 ** np.minimum(steps, 30)).astype(int))
+
+
+def _expectation(g, law, p0, n, extra, with_bounds: bool, options, threads):
+    """E[Q] over [p0, 1 - TAIL] with ``n[i]`` Gauss-Legendre nodes for grasp i, Q at the
+    friction values ``extra`` shared by all grasps and, ``with_bounds``, the monotone bracket
+    of the same nodes (Q is non-decreasing in p, so over each cell between nodes it lies
+    between its values at the cell's ends; at p0 it is taken as 0, at the top it costs one
+    more value), all in one core call."""
     top = 1.0 - TAIL
     count = len(p0)
-    span = (top - p0)[:, None]
-    p = p0[:, None] + span * 0.5 * (x[None, :] + 1.0)  # (N, n), increasing in each row
-    mu = np.concatenate(
-        [_mu_at(law, np.append(p, np.full((count, 1), top), axis=1)), np.tile(extra, (count, 1))],
-        axis=1,
-    )
-    per = mu.shape[1]
-    rows = np.repeat(np.arange(count), per)
-    values = evaluate(g.subset(rows), mu.ravel(), "quality", options, threads, mu_per_grasp=True)
-    q = values[:, 0].reshape(count, per)
-    q_nodes, q_top, at_extra = q[:, :n], q[:, n], q[:, n + 1 :]
-    value = (q_nodes * (0.5 * span * w[None, :])).sum(axis=1)
-    ends = np.concatenate([p0[:, None], p, np.full((count, 1), top)], axis=1)
-    cells = np.diff(ends, axis=1)  # n + 1 cells between p0, the nodes and the top
-    q_ends = np.concatenate([np.zeros((count, 1)), q_nodes, q_top[:, None]], axis=1)
-    low = (q_ends[:, :-1] * cells).sum(axis=1)
-    high = (q_ends[:, 1:] * cells).sum(axis=1)
-    return np.clip(value, low, high), low, high, at_extra
+    n = np.asarray(n, dtype=int)
+    per = n + len(extra) + (1 if with_bounds else 0)
+    offsets = np.concatenate([[0], np.cumsum(per)])
+    mus = np.empty(offsets[-1])
+    weights = []
+    for k in np.unique(n):
+        rows = np.flatnonzero(n == k)
+        x, w = np.polynomial.legendre.leggauss(int(k))
+        span = (top - p0[rows])[:, None]
+        p = p0[rows, None] + span * 0.5 * (x[None, :] + 1.0)  # increasing in each row
+        block = [_mu_at(law, p), np.tile(extra, (len(rows), 1))]
+        if with_bounds:
+            block.append(_mu_at(law, np.full((len(rows), 1), top)))
+        mus[(offsets[rows, None] + np.arange(per[rows[0]])).ravel()] = np.concatenate(
+            block, axis=1
+        ).ravel()
+        weights.append((rows, p, 0.5 * span * w[None, :]))
+    owner = np.repeat(np.arange(count), per)
+    q = evaluate(g.subset(owner), mus, "quality", options, threads, mu_per_grasp=True)[:, 0]
+    value, low, high = np.zeros(count), np.zeros(count), np.zeros(count)
+    at_extra = np.zeros((count, len(extra)))
+    for rows, p, weight in weights:
+        k = p.shape[1]
+        local = q[offsets[rows, None] + np.arange(per[rows[0]])]
+        q_nodes = local[:, :k]
+        at_extra[rows] = local[:, k : k + len(extra)]
+        value[rows] = (q_nodes * weight).sum(axis=1)
+        if with_bounds:
+            ends = np.concatenate([p0[rows, None], p, np.full((len(rows), 1), top)], axis=1)
+            cells = np.diff(ends, axis=1)  # k + 1 cells between p0, the nodes and the top
+            q_ends = np.concatenate([np.zeros((len(rows), 1)), q_nodes, local[:, -1:]], axis=1)
+            low[rows] = (q_ends[:, :-1] * cells).sum(axis=1)
+            high[rows] = (q_ends[:, 1:] * cells).sum(axis=1)
+            value[rows] = np.clip(value[rows], low[rows], high[rows])
+    return value, low, high, at_extra

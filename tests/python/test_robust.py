@@ -35,23 +35,26 @@ def test_against_brute_force_quadrature(closed_grasps, law):
     c, n = closed_grasps
     r = fgrasp.robust_quality(c, n, law)
     fine = fgrasp.robust_quality(c, n, law, nodes=64, levels=())
+    bracketed = fgrasp.robust_quality(c, n, law, tol=1e-3, levels=())
+    assert r.expected_quality_bounds is None
     p = (np.arange(2000) + 0.5) / 2000  # midpoint rule in the law's probability
     for i in range(len(c)):
         mu = np.clip(law.ppf(p), 0, None)
         mu = np.minimum(mu, law.ppf(1 - TAIL))
         q = _q_on(c[i], n[i], mu)
         brute = q.mean()  # Q is 0 below mu_min by itself: no case split in the reference
-        # The default 8 nodes: within 1.5 % (heavy tails) and far better for light ones; 64
-        # nodes agree with the midpoint rule to its own accuracy.
-        assert r.expected_quality[i] == pytest.approx(brute, rel=1.5e-2, abs=1e-5)
+        # The default nodes: within 3 % (heavy tails) or 0.1 % of the largest Q the law
+        # reaches (fewer nodes for grasps closed only in the tail); 64 nodes agree with the
+        # midpoint rule to its own accuracy.
+        assert r.expected_quality[i] == pytest.approx(brute, rel=3e-2, abs=1e-3 * q.max())
         assert fine.expected_quality[i] == pytest.approx(brute, rel=1e-3, abs=1e-6)
-        low, high = r.expected_quality_bounds[i]
-        assert low - 1e-4 <= brute <= high + 1e-4
-        assert low <= r.expected_quality[i] <= high
+        low, high = bracketed.expected_quality_bounds[i]
+        assert low - 1e-4 <= brute <= high + 1e-4 and high - low <= 2e-3 + 1e-15
+        assert low <= bracketed.expected_quality[i] <= high
         for level, value in zip(r.levels, r.quantiles[i]):
             assert value == pytest.approx(_q_on(c[i], n[i], max(law.ppf(level), 0.0)), abs=1e-12)
         fc = fgrasp.force_closure(c[i], n[i], mu)
-        assert r.p_force_closure[i] == pytest.approx(fc.mean(), abs=2e-3)
+        assert r.p_force_closure[i] == pytest.approx(fc.mean(), abs=1e-3)
 
 
 def test_against_monte_carlo_with_a_million_samples(closed_grasps):
@@ -61,6 +64,7 @@ def test_against_monte_carlo_with_a_million_samples(closed_grasps):
     c, n = closed_grasps
     law = stats.norm(0.5, 0.1**0.5)
     r = fgrasp.robust_quality(c, n, law)
+    refined = fgrasp.robust_quality(c, n, law, tol=5e-5, levels=())
     draws = np.clip(law.rvs(size=10**6, random_state=np.random.default_rng(5)), 0, None)
     grid = np.linspace(0, draws.max(), 3001)
     slot = np.searchsorted(grid, draws)
@@ -68,7 +72,9 @@ def test_against_monte_carlo_with_a_million_samples(closed_grasps):
         q = _q_on(c[i], n[i], grid)
         below, above = q[np.maximum(slot - 1, 0)], q[slot]
         sigma = above.std() / 1e3
-        assert below.mean() - 5 * sigma <= r.expected_quality[i] <= above.mean() + 5 * sigma
+        e = refined.expected_quality[i]
+        assert below.mean() - 5 * sigma - 5e-5 <= e <= above.mean() + 5 * sigma + 5e-5
+        assert r.expected_quality[i] == pytest.approx(above.mean(), rel=3e-2)
         assert abs(r.p_force_closure[i] - (draws >= r.min_friction[i]).mean()) < 2.5e-3
         for level, value in zip(r.levels, r.quantiles[i]):
             k = int(level * len(draws))
@@ -80,7 +86,7 @@ def test_tolerance_refines_until_the_bracket_is_narrow(closed_grasps):
     r = fgrasp.robust_quality(c, n, stats.uniform(0.2, 0.8), tol=2e-4)
     width = r.expected_quality_bounds[:, 1] - r.expected_quality_bounds[:, 0]
     assert np.all(width <= 4e-4 + 1e-15)
-    coarse = fgrasp.robust_quality(c, n, stats.uniform(0.2, 0.8), nodes=4)
+    coarse = fgrasp.robust_quality(c, n, stats.uniform(0.2, 0.8), nodes=4, tol=1.0)
     assert np.all(np.diff(coarse.expected_quality_bounds, axis=1)[:, 0] > width)
 
 
@@ -109,9 +115,10 @@ def test_precomputed_min_friction_gives_the_same_metrics(closed_grasps):
     law = stats.norm(0.5, 0.1)
     mf = fgrasp.min_friction(c, n)
     a = fgrasp.robust_quality(c, n, law, min_friction=mf)
-    b = fgrasp.robust_quality(c, n, law, min_friction_tol=1e-6)
-    np.testing.assert_allclose(a.expected_quality, b.expected_quality, atol=1e-9)
-    np.testing.assert_allclose(a.p_force_closure, b.p_force_closure, atol=1e-5)
+    b = fgrasp.robust_quality(c, n, law)
+    np.testing.assert_allclose(a.expected_quality, b.expected_quality, atol=1e-6)
+    np.testing.assert_allclose(a.p_force_closure, b.p_force_closure, atol=1e-4)
+    assert np.all(b.p_force_closure <= a.p_force_closure + 1e-12)  # a certified lower bound
 
 
 def test_on_surfaces_and_meshes():

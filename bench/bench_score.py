@@ -1,0 +1,173 @@
+"""Exact friction-robust metrics against 25-sample Monte Carlo, and `fgrasp score` at scale.
+
+    python bench/bench_score.py robust [--grasps N]
+    python bench/bench_score.py scale [--count N] [--columns q,valid] [--chunk C]
+
+robust: the same grasps (random 3-contact grasps force-closed somewhere below mu = 1.5) under
+four friction laws. Reference: `fgrasp.robust_quality` with 256 nodes and the minimum friction
+to 1e-10. Candidate: `robust_quality` at its defaults (at most 8 nodes, minimum-friction
+brackets down to 1e-4 of probability; no quantiles, as Monte Carlo gives none). Baseline:
+Dex-Net's estimator, the mean of Q at 25 draws of the law clipped at 0 (P(force closure) as the
+fraction of draws with Q > 0). One thread each, same run, best of three; error = |estimate -
+reference| over the grasps.
+
+scale: N random grasps (fgrasp.sample_generic) in a .npy file, scored by `fgrasp score` as a
+local 2-thread run and on a LocalCluster of 2 worker processes x 1 thread (`--scheduler
+local:2`), each a fresh process, wall-clock and peak resident memory (ru_maxrss); the two
+outputs are compared byte for byte.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+
+import fgrasp
+from fgrasp import _validate as v
+from fgrasp.options import QualityOptions
+from fgrasp.quality import evaluate
+
+LAWS = {
+    "norm(0.5, 0.1)": stats.norm(0.5, 0.1),
+    "norm(0.5, 0.316) Dex-Net": stats.norm(0.5, 0.1**0.5),
+    "uniform(0.2, 0.8)": stats.uniform(0.2, 0.8),
+    "lognorm(0.5, scale=0.5)": stats.lognorm(0.5, scale=0.5),
+}
+
+
+def _best(f, repeats=3):
+    best, out = np.inf, None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = f()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def monte_carlo(g, law, draws: int, seed: int):
+    """Dex-Net's robust Ferrari-Canny: Q at ``draws`` friction values per grasp, clipped at 0."""
+    count = len(g)
+    mus = np.clip(law.rvs(size=(count, draws), random_state=np.random.default_rng(seed)), 0, None)
+    rows = np.repeat(np.arange(count), draws)
+    q = evaluate(g.subset(rows), mus.ravel(), "quality", QualityOptions(), 1, mu_per_grasp=True)
+    q = q[:, 0].reshape(count, draws)
+    return q.mean(axis=1), (q > 0).mean(axis=1)
+
+
+def bench_robust(count: int) -> None:
+    rng = np.random.default_rng(7)
+    d = rng.normal(size=(30 * count, 3, 3))
+    c = d / np.linalg.norm(d, axis=2, keepdims=True) * rng.random((30 * count, 3, 1)) ** (1 / 3)
+    n = rng.normal(size=c.shape)
+    n /= np.linalg.norm(n, axis=2, keepdims=True)
+    keep = np.flatnonzero(fgrasp.force_closure(c, n, 1.5))[:count]
+    c, n = c[keep], n[keep]
+    g = v.grasp_batch(c, n)
+    print(f"{len(c)} grasps, force-closed at mu = 1.5; times per grasp, 1 thread\n")
+    print(
+        f"{'law':<26} {'MC25 us':>8} {'exact us':>8} {'E[Q] err MC25':>14} {'exact':>9} "
+        f"{'ratio':>6} {'P err MC25':>11} {'exact':>9}"
+    )
+    for name, law in LAWS.items():
+        top = min(float(law.ppf(1 - fgrasp.robust.TAIL)), 5.0)
+        exact_mf = fgrasp.min_friction(c, n, mu_max=top, tol=1e-10)
+        ref = fgrasp.robust_quality(c, n, law, nodes=256, min_friction=exact_mf, levels=())
+        t_mc, (e_mc, p_mc) = _best(lambda law=law: monte_carlo(g, law, 25, 1))
+        t_ex, r = _best(lambda law=law: fgrasp.robust_quality(c, n, law, levels=(), threads=1))
+        err_mc = np.abs(e_mc - ref.expected_quality)
+        err_ex = np.abs(r.expected_quality - ref.expected_quality)
+        perr_mc = np.abs(p_mc - ref.p_force_closure)
+        perr_ex = np.abs(r.p_force_closure - ref.p_force_closure)
+        print(
+            f"{name:<26} {t_mc / len(c) * 1e6:>8.1f} {t_ex / len(c) * 1e6:>8.1f} "
+            f"{err_mc.mean():>14.2e} {err_ex.mean():>9.2e} {err_mc.mean() / err_ex.mean():>6.0f} "
+            f"{perr_mc.mean():>11.2e} {perr_ex.mean():>9.2e}"
+        )
+        print(
+            f"{'  (max error)':<26} {'':>8} {'':>8} {err_mc.max():>14.2e} {err_ex.max():>9.2e} "
+            f"{'':>6} {perr_mc.max():>11.2e} {perr_ex.max():>9.2e}"
+        )
+
+
+def write_grasps(path: Path, count: int, block: int = 500_000) -> None:
+    """``count`` random grasps as one (N, 3, 6) .npy, written block by block."""
+    with open(path, "wb") as f:
+        header = {"descr": "<f8", "fortran_order": False, "shape": (count, 3, 6)}
+        np.lib.format.write_array_header_1_0(f, header)
+        for k, start in enumerate(range(0, count, block)):
+            c, n = fgrasp.sample_generic(min(block, count - start), seed=100 + k)
+            f.write(np.ascontiguousarray(np.concatenate([c, n], axis=2)).tobytes())
+
+
+def run_score(args: list[str]) -> tuple[float, float]:
+    """Wall-clock seconds and peak RSS (MiB) of `fgrasp score ARGS` in a fresh process."""
+    code = (
+        "import resource, subprocess, sys, time\n"
+        "t0 = time.perf_counter()\n"
+        "done = subprocess.run(sys.argv[1:])\n"
+        "t = time.perf_counter() - t0\n"
+        "print(done.returncode, t, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)\n"
+    )
+    cmd = [sys.executable, "-c", code, sys.executable, "-m", "fgrasp", "score", *args]
+    out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout.split()
+    rc, seconds, rss_kib = int(out[-3]), float(out[-2]), int(out[-1])
+    if rc != 0:
+        raise SystemExit(f"fgrasp score {' '.join(args)} failed")
+    return seconds, rss_kib / 1024
+
+
+def bench_scale(count: int, columns: str, chunk: int) -> None:
+    with tempfile.TemporaryDirectory(dir=os.environ.get("FGRASP_BENCH_DIR")) as tmp:
+        tmp = Path(tmp)
+        t0 = time.perf_counter()
+        write_grasps(tmp / "g.npy", count)
+        print(
+            f"{count} grasps written in {time.perf_counter() - t0:.1f} s "
+            f"({(tmp / 'g.npy').stat().st_size / 2**20:.0f} MiB); columns {columns}, chunk {chunk}"
+        )
+        common = [str(tmp / "g.npy"), "--columns", columns, "--chunk", str(chunk), "--no-progress"]
+        t_local, m_local = run_score(common + ["--threads", "2", "--out", str(tmp / "l.npz")])
+        t_dask, m_dask = run_score(common + ["--scheduler", "local:2", "--out", str(tmp / "d.npz")])
+        same = (tmp / "l.npz").read_bytes() == (tmp / "d.npz").read_bytes()
+        print(
+            f"local, 2 threads:            {t_local:8.1f} s  {count / t_local:10.0f} grasps/s  "
+            f"peak RSS {m_local:7.0f} MiB"
+        )
+        print(
+            f"LocalCluster 2 x 1 thread:   {t_dask:8.1f} s  {count / t_dask:10.0f} grasps/s  "
+            f"peak RSS {m_dask:7.0f} MiB (client process)"
+        )
+        print(f"Dask / local time: {t_dask / t_local:.3f}; outputs byte-identical: {same}")
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    p.add_argument("part", choices=["robust", "scale"])
+    p.add_argument("--grasps", type=int, default=1000)
+    p.add_argument("--count", type=int, default=100_000)
+    p.add_argument("--columns", default="q,valid")
+    p.add_argument("--chunk", type=int, default=100_000)
+    a = p.parse_args()
+    print(
+        f"machine {platform.processor() or platform.machine()}  cores {os.cpu_count()}  "
+        f"load {os.getloadavg()[0]:.1f}"
+    )
+    if a.part == "robust":
+        bench_robust(a.grasps)
+    else:
+        bench_scale(a.count, a.columns, a.chunk)
+
+
+if __name__ == "__main__":
+    main()
