@@ -66,7 +66,9 @@ Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3
 }
 
 Ray::Ray(const Vec3& o, const Vec3& d) : origin(o), direction(d) {
-  for (int i = 0; i < 3; ++i) inverse[i] = 1.0 / d[i];  // +-inf for a zero component
+  // A zero component gives +inf whatever its sign (-0 + 0.0 is +0): with 1 / -0 = -inf, an origin
+  // on a box's slab plane made 0 * -inf = NaN on one side and -inf on the other, a miss.
+  for (int i = 0; i < 3; ++i) inverse[i] = 1.0 / (d[i] + 0.0);
   Eigen::Index dominant = 0;
   d.cwiseAbs().maxCoeff(&dominant);
   kz = static_cast<int>(dominant);

@@ -162,6 +162,46 @@ TEST_CASE("rays through shared edges and vertices of a grid hit it: the test is 
   REQUIRE(h.hit.all());
 }
 
+TEST_CASE("axis rays on the tree's box planes hit what brute force hits, for +0 and -0 alike") {
+  // A ray along an axis, starting on planes through vertices (the planes of the tree's boxes),
+  // with its zero components +0 or -0: 1 / -0 = -inf must not turn "on the plane" into a miss.
+  for (const Mesh& m : meshes()) {
+    const Index nv = m.vertices().rows();
+    Points3 origins(6 * 4 * nv, 3), directions(6 * 4 * nv, 3);
+    Index row = 0;
+    for (int axis = 0; axis < 3; ++axis)
+      for (double sign : {-1.0, 1.0})
+        for (int zeros = 0; zeros < 4; ++zeros)
+          for (Index v = 0; v < nv; ++v) {
+            Vec3 o = m.vertices().row(v).transpose(), d;
+            o[axis] = -3 * sign;
+            const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+            d[axis] = sign;
+            d[a] = zeros & 1 ? -0.0 : 0.0;
+            d[b] = zeros & 2 ? -0.0 : 0.0;
+            origins.row(row) = o.transpose();
+            directions.row(row++) = d.transpose();
+          }
+    const RayHits h = m.raycast(origins, directions, 2);
+    Index hits = 0;
+    for (Index i = 0; i < origins.rows(); ++i) {
+      const detail::Ray ray(origins.row(i).transpose(), directions.row(i).transpose());
+      double best = std::numeric_limits<double>::infinity();
+      for (Index f = 0; f < m.faces().rows(); ++f) {
+        double t;
+        Vec3 b;
+        if (detail::intersect(ray, corner(m, f, 0), corner(m, f, 1), corner(m, f, 2), best, t, b))
+          best = std::min(best, t);
+      }
+      INFO("ray " << i << " from " << origins.row(i) << " along " << directions.row(i));
+      REQUIRE(h.hit[i] == std::isfinite(best));
+      if (h.hit[i]) REQUIRE(h.t[i] == best);
+      hits += h.hit[i];
+    }
+    REQUIRE(hits > origins.rows() / 2);
+  }
+}
+
 TEST_CASE("closest, raycast, walk and sample are bit-identical on 1 and 2 threads") {
   const Mesh m = meshes()[0];
   const Points3 p = queries(5000, 4), d = queries(5000, 5);
