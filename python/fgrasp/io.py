@@ -1,11 +1,12 @@
 """Readers of grasp datasets: ACRONYM's per-object ``.h5`` files and graspnetAPI's grasp arrays.
 
-h5py is an optional dependency (``fgrasp[data]``), imported only by `read_acronym`.
+h5py is an optional dependency (``fgrasp[io]``), imported only by `read_acronym`.
 """
 
 from __future__ import annotations
 
 import os
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -85,12 +86,12 @@ def read_acronym(
         Naming the file and the key or row: not an HDF5 file, a missing key, poses that are not
         rigid transforms, a mesh that is not found.
     ImportError
-        Without h5py (``pip install 'fgrasp[data]'``).
+        Without h5py (``pip install 'fgrasp[io]'``).
     """
     try:
         import h5py
     except ImportError:
-        raise ImportError("read_acronym needs h5py: pip install 'fgrasp[data]'") from None
+        raise ImportError("read_acronym needs h5py: pip install 'fgrasp[io]'") from None
     path = os.fspath(path)
     try:
         f = h5py.File(path, "r")
@@ -115,12 +116,14 @@ def read_acronym(
         raise ValueError(f"{path}: object/scale: expected a finite value > 0, got {scale}")
     mesh = None
     if mesh_root is not None:
-        from fgrasp.mesh import Mesh
+        from fgrasp.mesh import Mesh, MeshWarning
 
         file = Path(mesh_root) / mesh_file
         if not file.is_file():
             raise ValueError(f"{path}: object/file: the mesh {file} is not found")
-        raw = Mesh.load(file)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", MeshWarning)  # said once, by the scaled mesh
+            raw = Mesh.load(file)
         mesh = Mesh(raw.vertices * scale, raw.faces, name=file.stem)
     return AcronymObject(
         mesh, mesh_file, poses, success.astype(bool), friction, mass, scale, com, gripper
