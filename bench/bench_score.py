@@ -1,10 +1,11 @@
 """Exact friction-robust metrics against 25-sample Monte Carlo, and `fgrasp score` at scale.
 
-    python bench/bench_score.py robust [--grasps N]
+    python bench/bench_score.py robust [--grasps N] [--population closed|generic]
     python bench/bench_score.py scale [--count N] [--columns q,valid] [--chunk C]
 
-robust: the same grasps (random 3-contact grasps force-closed somewhere below mu = 1.5) under
-four friction laws. Reference: `fgrasp.robust_quality` with 256 nodes and the minimum friction
+robust: the same grasps (random 3-contact grasps force-closed somewhere below mu = 1.5, or with
+--population generic all grasps of sample_generic, most never force-closed) under four friction
+laws. Reference: `fgrasp.robust_quality` with 256 nodes and the minimum friction
 to 1e-10. Candidate: `robust_quality` at its defaults (at most 8 nodes, minimum-friction
 brackets down to 1e-4 of probability; no quantiles, as Monte Carlo gives none). Baseline:
 Dex-Net's estimator, the mean of Q at 25 draws of the law clipped at 0 (P(force closure) as the
@@ -63,16 +64,22 @@ def monte_carlo(g, law, draws: int, seed: int):
     return q.mean(axis=1), (q > 0).mean(axis=1)
 
 
-def bench_robust(count: int) -> None:
-    rng = np.random.default_rng(7)
-    d = rng.normal(size=(30 * count, 3, 3))
-    c = d / np.linalg.norm(d, axis=2, keepdims=True) * rng.random((30 * count, 3, 1)) ** (1 / 3)
-    n = rng.normal(size=c.shape)
-    n /= np.linalg.norm(n, axis=2, keepdims=True)
-    keep = np.flatnonzero(fgrasp.force_closure(c, n, 1.5))[:count]
-    c, n = c[keep], n[keep]
+def bench_robust(count: int, population: str) -> None:
+    if population == "closed":
+        rng = np.random.default_rng(7)
+        d = rng.normal(size=(30 * count, 3, 3))
+        r = rng.random((30 * count, 3, 1)) ** (1 / 3)
+        c = d / np.linalg.norm(d, axis=2, keepdims=True) * r
+        n = rng.normal(size=c.shape)
+        n /= np.linalg.norm(n, axis=2, keepdims=True)
+        keep = np.flatnonzero(fgrasp.force_closure(c, n, 1.5))[:count]
+        c, n = c[keep], n[keep]
+        what = "force-closed at mu = 1.5"
+    else:
+        c, n = fgrasp.sample_generic(count, seed=7)
+        what = "from D(2) (sample_generic), most never force-closed"
     g = v.grasp_batch(c, n)
-    print(f"{len(c)} grasps, force-closed at mu = 1.5; times per grasp, 1 thread\n")
+    print(f"{len(c)} grasps {what}; times per grasp, 1 thread\n")
     print(
         f"{'law':<26} {'MC25 us':>8} {'exact us':>8} {'E[Q] err MC25':>14} {'exact':>9} "
         f"{'ratio':>6} {'P err MC25':>11} {'exact':>9}"
@@ -155,6 +162,7 @@ def main() -> None:
     )
     p.add_argument("part", choices=["robust", "scale"])
     p.add_argument("--grasps", type=int, default=1000)
+    p.add_argument("--population", choices=["closed", "generic"], default="closed")
     p.add_argument("--count", type=int, default=100_000)
     p.add_argument("--columns", default="q,valid")
     p.add_argument("--chunk", type=int, default=100_000)
@@ -164,7 +172,7 @@ def main() -> None:
         f"load {os.getloadavg()[0]:.1f}"
     )
     if a.part == "robust":
-        bench_robust(a.grasps)
+        bench_robust(a.grasps, a.population)
     else:
         bench_scale(a.count, a.columns, a.chunk)
 

@@ -192,8 +192,8 @@ def robust_quality(
         )
         expected[todo] = value
         if first:
-            # Q is 0 below mu_min, so Q at the levels' quantiles needs no case split.
-            quantiles[todo] = np.where(mu_levels[None, :] >= mu_min[todo, None], at_levels, 0.0)
+            # Q is 0 below the threshold by itself: the quantiles need no case split.
+            quantiles[todo] = at_levels
             first = False
         if tol is None:
             break

@@ -327,21 +327,30 @@ def test_the_cli_reports_bad_input_in_one_line(tmp_path):
     assert done.returncode == 2 and "--mu: expected comma-separated numbers" in done.stderr
 
 
-@pytest.mark.skipif(
-    not hasattr(fgrasp, "gripper") and not Path(fgrasp.__file__).with_name("gripper.py").exists(),
-    reason="fgrasp.gripper is not in this tree",
-)
-def test_gripper_poses_acronym_and_graspnet(tmp_path, cube_mesh_file):
+def test_gripper_poses_and_graspnet_arrays(tmp_path):
     from fgrasp.gripper import ParallelJaw
     from fgrasp.io import GraspnetGrasps, write_graspnet
 
-    mesh = fgrasp.Mesh.load(cube_mesh_file)
+    v = 0.04 * np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)
+    f = [[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+         [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]  # fmt: skip
+    cube = tmp_path / "small.off"
+    cube.write_text(
+        "OFF\n8 12 0\n"
+        + "".join(f"{a:.17g} {b:.17g} {c:.17g}\n" for a, b, c in v)
+        + "".join(f"3 {a} {b} {c}\n" for a, b, c in f)
+    )
+    mesh = fgrasp.Mesh.load(cube)
+    # The Franka hand approaches along +z with its pads 0.066-0.112 ahead: around the cube's
+    # middle for the first five poses, far off it for the last.
     poses = np.tile(np.eye(4), (6, 1, 1))
-    poses[:, :3, 3] = [0.5, 0.5, 0.5]
+    poses[:, :3, 3] = [0.02, 0.02, 0.02 - 0.089]
+    poses[:5, 1, 3] += np.linspace(-0.01, 0.01, 5)
+    poses[5, :3, 3] = [1.0, 1.0, 1.0]
     np.save(tmp_path / "poses.npy", poses)
     got = fgrasp.score(
         tmp_path / "poses.npy",
-        mesh=cube_mesh_file,
+        mesh=cube,
         gripper="panda",
         mu=MUS,
         columns=["q", "valid"],
@@ -349,23 +358,63 @@ def test_gripper_poses_acronym_and_graspnet(tmp_path, cube_mesh_file):
     ).columns
     pads = ParallelJaw.panda().contacts(mesh, poses)
     np.testing.assert_array_equal(got["valid"], pads.valid)
-    k = np.flatnonzero(pads.valid)
-    q = fgrasp.quality(pads.contacts[k], pads.normals[k], 0.4, center=mesh.center_of_mass)
-    np.testing.assert_array_equal(got["q_mu0.4"][k], q)
+    assert pads.valid[:5].all() and not pads.valid[5]
+    q = fgrasp.quality(pads.contacts[:5], pads.normals[:5], 0.4, center=mesh.center_of_mass)
+    np.testing.assert_array_equal(got["q_mu0.4"][:5], q)
+    assert got["q_mu0.4"][5] == 0
+
+    # graspnetAPI: approach along x, closing along y, one gripper per width.
+    frames = np.tile(np.eye(4), (4, 1, 1))
+    frames[:, :3, 3] = [0.02, 0.02, 0.02]
+    widths = np.array([0.06, 0.08, 0.06, 0.01])  # the last does not fit around the cube
     g = GraspnetGrasps(
-        np.ones(6),
-        np.full(6, 0.08),
-        np.full(6, 0.02),
-        np.full(6, 0.02),
-        poses,
-        np.zeros(6, dtype=int),
+        np.ones(4), widths, np.full(4, 0.02), np.full(4, 0.02), frames, np.zeros(4, dtype=int)
     )
     write_graspnet(tmp_path / "gn.npy", g)
     got = fgrasp.score(
         tmp_path / "gn.npy",
-        mesh=cube_mesh_file,
+        mesh=cube,
         gripper="graspnet",
-        columns=["valid"],
+        mu=MUS,
+        columns=["q", "valid"],
         progress=False,
     ).columns
-    assert got["valid"].shape == (6,)
+    for k, width in enumerate(widths):
+        pads = ParallelJaw.graspnet(width, 0.02, 0.02).contacts(mesh, frames[k : k + 1])
+        assert got["valid"][k] == pads.valid[0]
+        if pads.valid[0]:
+            q = fgrasp.quality(pads.contacts[0], pads.normals[0], 0.4, center=mesh.center_of_mass)
+            assert got["q_mu0.4"][k] == q
+    assert got["valid"][:3].all() and not got["valid"][3]
+
+    # ACRONYM: the same poses in an .h5 naming the mesh (at scale 2 of a half-size file).
+    h5py = pytest.importorskip("h5py")
+    (tmp_path / "meshes").mkdir()
+    half = "".join(f"{a / 2:.17g} {b / 2:.17g} {c / 2:.17g}\n" for a, b, c in v)
+    (tmp_path / "meshes" / "half.off").write_text(
+        "OFF\n8 12 0\n" + half + "".join(f"3 {a} {b} {c}\n" for a, b, c in f)
+    )
+    with h5py.File(tmp_path / "object.h5", "w") as h:
+        h["grasps/transforms"] = poses
+        h["grasps/qualities/flex/object_in_gripper"] = np.ones(6, dtype=np.int64)
+        h["object/file"] = "meshes/half.off"
+        h["object/scale"] = 2.0
+        h["object/friction"] = 1.0
+        h["object/mass"] = 0.1
+        h["object/com"] = np.full(3, 0.02)
+        h["gripper/type"] = "panda"
+    from_h5 = fgrasp.score(
+        tmp_path / "object.h5", mesh_root=tmp_path, mu=MUS, columns=["q", "valid"], progress=False
+    ).columns
+    from_npy = fgrasp.score(
+        tmp_path / "poses.npy",
+        mesh=cube,
+        gripper="panda",
+        mu=MUS,
+        columns=["q", "valid"],
+        progress=False,
+    ).columns
+    np.testing.assert_array_equal(from_h5["valid"], from_npy["valid"])
+    np.testing.assert_allclose(from_h5["q_mu0.4"], from_npy["q_mu0.4"], rtol=1e-12, atol=1e-15)
+    with pytest.raises(ValueError, match="the mesh needs --mesh-root"):
+        fgrasp.score(tmp_path / "object.h5", progress=False)

@@ -150,7 +150,9 @@ def _from_npy(path: str, mode: str, geometry) -> Source:
         from fgrasp.io import read_graspnet
 
         g = read_graspnet(path)
-        return _poses_source(path, g.poses, geometry, widths=g.width)
+        return _poses_source(
+            path, g.poses, geometry, sizes=np.stack([g.width, g.height, g.depth], 1)
+        )
     if shape[0] == 0:
         raise _bad(path, "expected at least one grasp, the array is empty")
     if len(shape) == 3 and shape[1] == 0:
@@ -265,9 +267,9 @@ def _from_csv(path: str, mode: str, geometry) -> Source:
     return _arrays_source(path, arrays, "contacts", geometry)
 
 
-def _poses_source(path, poses, geometry, *, widths=None, read=None, count=None) -> Source:
+def _poses_source(path, poses, geometry, *, sizes=None, read=None, count=None) -> Source:
     """Gripper poses on a mesh: ``geometry`` is ``(mesh, gripper name)``; graspnetAPI's grasps
-    carry a width each."""
+    carry their gripper's width, height and depth each (``sizes`` ``(N, 3)``)."""
     from fgrasp.io import check_poses
 
     if geometry is None or geometry[1] is None:
@@ -275,8 +277,8 @@ def _poses_source(path, poses, geometry, *, widths=None, read=None, count=None) 
     if poses is not None:
         poses = check_poses(poses, f"{path}: poses")
         arrays = {"poses": poses}
-        if widths is not None:
-            arrays["widths"] = np.asarray(widths, dtype=float)
+        if sizes is not None:
+            arrays["sizes"] = np.asarray(sizes, dtype=float)
         return _arrays_source(path, arrays, "poses", geometry)
 
     def checked(start: int, stop: int) -> dict[str, np.ndarray]:
@@ -440,7 +442,7 @@ def to_batch(kind: str, rows: dict[str, np.ndarray], geometry) -> Batch:
         center = np.asarray(geometry.center_of_mass, dtype=float)
         return Batch(points, normals, tangents, center, np.ones(len(x), dtype=bool))
     mesh, name = geometry
-    pads = _pad_contacts(mesh, name, rows["poses"], rows.get("widths"))
+    pads = _pad_contacts(mesh, name, rows["poses"], rows.get("sizes"))
     return Batch(
         np.ascontiguousarray(pads[0]),
         np.ascontiguousarray(pads[1]),
@@ -450,21 +452,23 @@ def to_batch(kind: str, rows: dict[str, np.ndarray], geometry) -> Batch:
     )
 
 
-def _pad_contacts(mesh, name: str, poses: np.ndarray, widths: np.ndarray | None):
+def _pad_contacts(mesh, name: str, poses: np.ndarray, sizes: np.ndarray | None):
     try:
         from fgrasp.gripper import ParallelJaw
     except ImportError:
         raise ValueError("gripper: scoring gripper poses needs fgrasp.gripper") from None
-    if name == "panda" or widths is None:
+    if name == "panda" or sizes is None:
         jaw = ParallelJaw.panda() if name == "panda" else ParallelJaw.graspnet(0.1)
         pads = jaw.contacts(mesh, poses)
         return pads.contacts, pads.normals, pads.valid
-    # graspnetAPI grasps each have their own opening width: one gripper per width.
+    # graspnetAPI grasps each have their own gripper (width, height, depth): one per size.
     count = len(poses)
     contacts, normals = np.zeros((count, 2, 3)), np.zeros((count, 2, 3))
     valid = np.zeros(count, dtype=bool)
-    for width in np.unique(widths):
-        rows = np.flatnonzero(widths == width)
-        pads = ParallelJaw.graspnet(float(width)).contacts(mesh, poses[rows])
+    unique, which = np.unique(sizes, axis=0, return_inverse=True)
+    for k, (width, height, depth) in enumerate(unique):
+        rows = np.flatnonzero(which.ravel() == k)
+        jaw = ParallelJaw.graspnet(float(width), float(height), float(depth))
+        pads = jaw.contacts(mesh, poses[rows])
         contacts[rows], normals[rows], valid[rows] = pads.contacts, pads.normals, pads.valid
     return contacts, normals, valid
