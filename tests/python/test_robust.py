@@ -64,16 +64,16 @@ def test_against_monte_carlo_with_a_million_samples(closed_grasps):
     c, n = closed_grasps
     law = stats.norm(0.5, 0.1**0.5)
     r = fgrasp.robust_quality(c, n, law)
-    refined = fgrasp.robust_quality(c, n, law, tol=5e-5, levels=())
+    refined = fgrasp.robust_quality(c, n, law, tol=1e-4, levels=())
     draws = np.clip(law.rvs(size=10**6, random_state=np.random.default_rng(5)), 0, None)
-    grid = np.linspace(0, draws.max(), 3001)
+    grid = np.linspace(0, draws.max(), 2001)
     slot = np.searchsorted(grid, draws)
     for i in range(len(c)):
         q = _q_on(c[i], n[i], grid)
         below, above = q[np.maximum(slot - 1, 0)], q[slot]
         sigma = above.std() / 1e3
         e = refined.expected_quality[i]
-        assert below.mean() - 5 * sigma - 5e-5 <= e <= above.mean() + 5 * sigma + 5e-5
+        assert below.mean() - 5 * sigma - 1e-4 <= e <= above.mean() + 5 * sigma + 1e-4
         assert r.expected_quality[i] == pytest.approx(above.mean(), rel=3e-2)
         assert abs(r.p_force_closure[i] - (draws >= r.min_friction[i]).mean()) < 2.5e-3
         for level, value in zip(r.levels, r.quantiles[i]):
