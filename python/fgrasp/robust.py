@@ -226,9 +226,11 @@ def robust_quality_on(surface, coords: npt.ArrayLike, friction, **kwargs) -> Rob
 
 
 def _min_friction(g, law, mu_max: float, tol: float, options, threads) -> np.ndarray:
-    """`fgrasp.min_friction` by bisection, each bracket stopped when it is ``tol`` wide or holds
-    less than ``P_TOL`` of the law's probability: ``p_force_closure`` is then within
-    ``P_TOL`` of exact, and a threshold far in the law's tail costs few force-closure tests."""
+    """`fgrasp.min_friction` by bisection in the law's probability: each test is at the law's
+    quantile halfway (in probability) through the bracket, and a bracket stops when it holds
+    less than ``P_TOL`` of the probability or is ``tol`` wide. ``p_force_closure`` is then
+    within ``P_TOL`` of exact, and the tests land where the law has its mass: on a wide or
+    heavy-tailed law they avoid the large friction values where force closure costs most."""
     from fgrasp.sensitivity import _per_grasp
 
     count = len(g)
@@ -238,23 +240,23 @@ def _min_friction(g, law, mu_max: float, tol: float, options, threads) -> np.nda
     out[closed_zero] = 0.0
     idx = np.flatnonzero(closed_max & ~closed_zero)
     lo, hi = np.zeros(len(idx)), np.full(len(idx), mu_max)
-    f_lo, f_hi = np.asarray(law.cdf(lo), dtype=float), np.asarray(law.cdf(hi), dtype=float)
+    f_lo = np.full(len(idx), float(law.cdf(0.0)))
+    f_hi = np.full(len(idx), float(law.cdf(mu_max)))
     while True:
-        mid = 0.5 * (lo + hi)
+        mid = _mu_at(law, 0.5 * (f_lo + f_hi))
+        # Where the law's quantile does not split the bracket (no mass left in it, or at the
+        # ends of its support), halve it in friction instead.
+        mid = np.where((mid > lo) & (mid < hi), mid, 0.5 * (lo + hi))
         active = np.flatnonzero((hi - lo > tol) & (f_hi - f_lo > P_TOL) & (mid > lo) & (mid < hi))
         if len(active) == 0:
             break
         at = mid[active]
         closed = _per_grasp(g.subset(idx[active]), at, "force_closure", options, threads) > 0
-        f_mid = np.asarray(law.cdf(at), dtype=float)
-        hi[active], f_hi[active] = (
-            np.where(closed, at, hi[active]),
-            np.where(closed, f_mid, f_hi[active]),
-        )
-        lo[active], f_lo[active] = (
-            np.where(closed, lo[active], at),
-            np.where(closed, f_lo[active], f_mid),
-        )
+        f_at = np.asarray(law.cdf(at), dtype=float)
+        hi[active] = np.where(closed, at, hi[active])
+        f_hi[active] = np.where(closed, f_at, f_hi[active])
+        lo[active] = np.where(closed, lo[active], at)
+        f_lo[active] = np.where(closed, f_lo[active], f_at)
     out[idx] = hi
     return out
 
