@@ -50,7 +50,9 @@ class RobustQuality:
     Attributes
     ----------
     min_friction : (N,) float
-        The least mu at which each grasp is force-closed (`fgrasp.min_friction`; inf: never).
+        The least mu at which each grasp is force-closed (`fgrasp.min_friction`), to the
+        precision ``p_force_closure`` needs; inf: not closed at the law's ``1 - P_TOL``
+        quantile (or at ``mu_max``), where ``P < P_TOL``.
     p_force_closure : (N,) float
         ``P(mu >= min_friction) = 1 - F(min_friction)``.
     expected_quality : (N,) float
@@ -138,9 +140,9 @@ def robust_quality(
         ``E[Q_mu]`` moves far less, as ``Q`` is 0 at the threshold. ``min_friction`` is then
         only as precise as ``p_force_closure`` needs; pass `fgrasp.min_friction` in for more.
     mu_max : float
-        Upper end of the minimum-friction search (it also stops at the law's
-        ``1 - TAIL`` quantile); grasps not force-closed there have ``min_friction = inf`` and
-        ``p_force_closure = 0``.
+        Upper end of the minimum-friction search (it also stops at the law's ``1 - P_TOL``
+        quantile); grasps not force-closed there have ``min_friction = inf`` and
+        ``p_force_closure = 0``, within ``P_TOL`` of exact.
     edges, center, torque_scale, tangents, method, threads
         As in `fgrasp.quality`.
     **contact_model
@@ -162,8 +164,9 @@ def robust_quality(
     g = v.grasp_batch(contacts, normals, center, tangents)
     count = len(g)
 
-    # Friction beyond the law's top quantile is never drawn: the search can stop there.
-    top_mu = float(_mu_at(law, np.array([1.0 - TAIL]))[0])
+    # A grasp not closed at the law's 1 - P_TOL quantile has P < P_TOL and E[Q] below P_TOL
+    # times Q at the top: 0 within the tolerance, so the search stops there.
+    top_mu = float(_mu_at(law, np.array([1.0 - P_TOL]))[0])
     if min_friction is not None:
         mu_min = v.real_array(min_friction, "min_friction").reshape(-1)
         if mu_min.shape != (count,) or np.any(np.isnan(mu_min) | (mu_min < 0)):
