@@ -13,7 +13,9 @@ from fgrasp.contact_surface import ContactSurface
 from fgrasp.mesh import Mesh, MeshWarning
 from fgrasp.options import QualityOptions
 from fgrasp.quality import force_closure, quality, wrenches
+from fgrasp.robust import RobustQuality, robust_quality
 from fgrasp.sampling import sample_generic
+from fgrasp.scoring.pipeline import score
 from fgrasp.sensitivity import (
     first_stable_index,
     friction_grid,
@@ -34,6 +36,9 @@ __all__ = [
     "min_friction",
     "friction_grid",
     "first_stable_index",
+    "robust_quality",
+    "RobustQuality",
+    "score",
     "QualityOptions",
     "ContactSurface",
     "Mesh",
