@@ -52,6 +52,7 @@ include(CMakePackageConfigHelpers)
 add_library(fgrasp_core STATIC
   cpp/src/affine_hull.cpp
   cpp/src/cone.cpp
+  cpp/src/gradient.cpp
   cpp/src/grasp.cpp
   cpp/src/quality_qhull.cpp
   cpp/src/batch.cpp
@@ -117,6 +118,7 @@ if(BUILD_PYTHON_BINDINGS)
     cpp/bindings/quality.cpp
     cpp/bindings/sampling.cpp
     cpp/bindings/mesh.cpp
+    cpp/bindings/gradient.cpp
   )
   target_link_libraries(_core PRIVATE fgrasp_core)
   # The version has one home, project() above; pyproject.toml reads it from there too.

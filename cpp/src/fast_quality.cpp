@@ -34,7 +34,25 @@ QualityResult zero_quality(Solver solver) { return snap_quality(0.0, 1.0, solver
 struct EpaOutcome {
   enum class Kind { Converged, ForceClosed, Broken } kind = Kind::Broken;
   double lambda = 0.0;  // Converged: the certified facet's offset; ForceClosed: a lower bound
+  std::array<int, 6> facet{};   // Converged: the certified facet's vertices (rows of W)
+  double runner_up = HUGE_VAL;  // Converged: least offset of a facet on another hyperplane
 };
+
+// Facets of one simplicial polytope on one hyperplane (a triangulated non-simplicial facet) have
+// normals equal to rounding; two hyperplanes closer than this are one for the kink test.
+constexpr double kSamePlane = 1e-8;
+
+// The least offset of a live facet of poly whose hyperplane is not that of `normal`.
+double runner_up_offset(const detail::Polytope6& poly, const double* normal) {
+  double best = HUGE_VAL;
+  for (const auto& f : poly.facets()) {
+    if (!f.alive || !(f.offset < best)) continue;
+    double d = 0.0;
+    for (int c = 0; c < 6; ++c) d += (f.normal[c] - normal[c]) * (f.normal[c] - normal[c]);
+    if (std::sqrt(d) > kSamePlane) best = f.offset;
+  }
+  return best;
+}
 
 // Expanding polytope: grows the inner polytope towards the facet of conv W nearest the origin.
 EpaOutcome expand(detail::Polytope6& poly, const Wrenches& w, double converge, double thin,
@@ -70,6 +88,8 @@ EpaOutcome expand(detail::Polytope6& poly, const Wrenches& w, double converge, d
         if (poly.distance(c, static_cast<int>(i)) > converge) return out;
       out.kind = EpaOutcome::Kind::Converged;
       out.lambda = c.offset;
+      out.facet = facets[nearest].v;
+      out.runner_up = runner_up_offset(poly, c.normal);
       return out;
     }
     if (poly.insert(support) != detail::Polytope6::Insert::Added) return out;
@@ -106,6 +126,8 @@ bool hull_min_offset(detail::Polytope6& poly, const Wrenches& w, const detail::M
     if (record) {
       record->kind = WarmStart::Kind::Outside;
       std::copy(s, s + 7, record->simplex.begin());
+      record->answer_size = 6;
+      record->answer = record->facet;
     }
     return true;
   }
@@ -124,6 +146,11 @@ bool hull_min_offset(detail::Polytope6& poly, const Wrenches& w, const detail::M
     if (poly.distance(c, static_cast<int>(i)) > check) return false;
   q = c.offset;
   facets = poly.alive();
+  if (record) {
+    record->answer_size = 6;
+    record->answer = c.v;
+    record->runner_up = runner_up_offset(poly, c.normal);
+  }
   return facets > 0;
 }
 
@@ -208,6 +235,8 @@ std::optional<QualityResult> fast_quality(const Wrenches& w, Want want, const Co
     record->kind = WarmStart::Kind::None;
     record->rows = n;
     record->near_size = 0;
+    record->answer_size = 0;
+    record->runner_up = HUGE_VAL;
   }
   if (hint && hint->rows != n) hint = nullptr;
 
@@ -239,6 +268,11 @@ std::optional<QualityResult> fast_quality(const Wrenches& w, Want want, const Co
     if (record) {
       record->kind = WarmStart::Kind::Inside;
       record->inner = poly.vertices();
+      if (e.kind == EpaOutcome::Kind::Converged) {
+        record->answer_size = 6;
+        record->answer = e.facet;
+        record->runner_up = e.runner_up;
+      }
     }
     QualityResult r = snap_quality(e.lambda, band, Solver::Epa, poly.alive());
     // ForceClosed: a lower bound on Q above the band, so force closure is all that is certified.

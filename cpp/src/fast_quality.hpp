@@ -2,6 +2,7 @@
 // Private to the core: the fast exact quality path behind evaluate() (Method::Auto, Method::Fast).
 // docs/algorithms/fast-quality.md describes its steps, certificates and tolerance policy.
 #include <array>
+#include <cmath>
 #include <optional>
 #include <vector>
 
@@ -29,6 +30,13 @@ struct WarmStart {
     std::array<double, 6> lam{};
   };
   std::vector<Cone> cones;  ///< Outside: one per row
+  /// The facet whose offset is Q^ (rows of W), for the gradient of Q^ (gradient.hpp): the EPA's
+  /// certified facet, or the local or full hull's least one. answer_size 0: none recorded.
+  int answer_size = 0;
+  std::array<int, 6> answer{};
+  /// The least offset of a facet of the answer's polytope on another hyperplane (HUGE_VAL: none
+  /// known), so that the gradient can tell where the minimum is attained twice (a kink).
+  double runner_up = HUGE_VAL;
 };
 
 /// Method::Auto computes the signed quality of wrench sets larger than this with qhull when the

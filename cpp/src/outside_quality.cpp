@@ -245,6 +245,25 @@ bool certified_facet(const Polytope6& poly, const Wrenches& w, const std::array<
   return true;
 }
 
+// For the kink test of the gradient: the least offset, up to `limit`, of a facet of the kept
+// points' hull (or the bound) on a hyperplane other than the answer's that supports all of W.
+double runner_up(const Polytope6& poly, const Wrenches& w, const Polytope6::Facet& bound,
+                 const Polytope6::Facet& answer, double limit, double check) {
+  const Eigen::Map<const Vec6> a(answer.normal);
+  const auto other_plane = [&](const Polytope6::Facet& f) {
+    return (Eigen::Map<const Vec6>(f.normal) - a).norm() > 1e-8;
+  };
+  double best = other_plane(bound) ? bound.offset : HUGE_VAL;
+  for (const Polytope6::Facet& f : poly.facets()) {
+    if (!f.alive || !(f.offset < std::min(best, limit)) || !other_plane(f)) continue;
+    bool supports = true;
+    for (Index i = 0; i < w.rows() && supports; ++i)
+      supports = w.row(i).dot(Eigen::Map<const Vec6>(f.normal)) - f.offset <= check;
+    if (supports) best = f.offset;
+  }
+  return best;
+}
+
 }  // namespace
 
 bool outside_min_offset(Polytope6& poly, const Wrenches& w, const Vec6& x, double scale, double& q,
@@ -342,6 +361,9 @@ bool outside_min_offset(Polytope6& poly, const Wrenches& w, const Vec6& x, doubl
   }
   if (best >= 0 && record)
     for (int k = 0; k < 6; ++k) record->facet[k] = index[static_cast<size_t>(lower.v[k])];
+  if (record)
+    record->runner_up =
+        runner_up(poly, w, upper, best >= 0 ? lower : upper, q + 1e3 * check, check);
   facets = poly.alive();
   return true;
 }

@@ -6,6 +6,7 @@
 #include "affine_hull.hpp"
 #include "fgrasp/quality.hpp"
 #include "fgrasp/tolerance.hpp"
+#include "qhull_plane.hpp"
 #include "snap_quality.hpp"
 
 extern "C" {
@@ -45,14 +46,30 @@ class QhullRun {
   }
 
   /// min over facets of lambda_j = -offset_j (qhull's facets satisfy <v, x> + offset <= 0).
-  double min_offset(int& facets) {
+  /// `plane` (if any) gets that facet's unit outward normal and the runner-up offset.
+  double min_offset(int& facets, detail::QhullPlane* plane) {
     qhT* qh = &qh_;  // the FORALL macros name it qh
     facetT* facet;
+    facetT* least = nullptr;
     double lambda_min = HUGE_VAL;
     facets = 0;
     FORALLfacets {
-      lambda_min = std::min(lambda_min, -facet->offset);
+      if (-facet->offset < lambda_min) {
+        lambda_min = -facet->offset;
+        least = facet;
+      }
       ++facets;
+    }
+    if (plane && least) {
+      plane->known = true;
+      for (int c = 0; c < 6; ++c) plane->normal[c] = least->normal[c];
+      FORALLfacets {
+        double d = 0.0;
+        for (int c = 0; c < 6; ++c)
+          d += (facet->normal[c] - least->normal[c]) * (facet->normal[c] - least->normal[c]);
+        // Simplicial facets of one hyperplane ("Q0") have normals equal to rounding.
+        if (std::sqrt(d) > 1e-8) plane->runner_up = std::min(plane->runner_up, -facet->offset);
+      }
     }
     return lambda_min;
   }
@@ -63,8 +80,13 @@ class QhullRun {
 
 }  // namespace
 
-QualityResult quality_qhull(const Wrenches& input) {
+QualityResult quality_qhull(const Wrenches& input) { return detail::quality_qhull(input, nullptr); }
+
+namespace detail {
+
+QualityResult quality_qhull(const Wrenches& input, QhullPlane* plane) {
   using detail::snap_quality;
+  if (plane) *plane = QhullPlane{};
   const double band = quality_tolerance(input);
   const double resolution = rank_tolerance(input);
   // No interior, so Q = 0. The flat hull is the limit of thin polytopes whose two facets along
@@ -92,12 +114,14 @@ QualityResult quality_qhull(const Wrenches& input) {
     QhullRun run;
     if (run.run(points, kOptions[attempt]) != qh_ERRnone) continue;
     int facets = 0;
-    const double q = run.min_offset(facets);
+    const double q = run.min_offset(facets, plane);
     return snap_quality(q, band, Solver::Qhull, facets,
                         attempt == 0 ? HullStatus::Full : HullStatus::Retried);
   }
   // qhull could not build the hull (nearly flat input): treat the thinnest direction as missing.
   return snap_quality(-affine.thin_offset, band, Solver::Qhull, 0, HullStatus::Failed);
 }
+
+}  // namespace detail
 
 }  // namespace fgrasp

@@ -10,6 +10,7 @@ synthesis live in the subpackages `fgrasp.surfaces`, `fgrasp.synthesis` and `fgr
 from fgrasp import _core
 from fgrasp.constants import MAX_MAGNITUDE, QUALITY_REL_TOL
 from fgrasp.contact_surface import ContactSurface
+from fgrasp.gradient import QualityGradient, quality_gradient, unresisted_wrench
 from fgrasp.mesh import Mesh, MeshWarning
 from fgrasp.options import QualityOptions
 from fgrasp.quality import force_closure, quality, wrenches
@@ -27,6 +28,9 @@ __all__ = [
     "wrenches",
     "quality",
     "force_closure",
+    "quality_gradient",
+    "unresisted_wrench",
+    "QualityGradient",
     "sample_generic",
     "sensitivity",
     "phi",

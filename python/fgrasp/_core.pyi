@@ -29,6 +29,17 @@ def quality_batch(
     threads: int,
     group: int = 1,
 ) -> npt.NDArray[np.float64]: ...
+def gradient_batch(
+    contacts: npt.NDArray[np.float64],
+    normals: npt.NDArray[np.float64],
+    mus: list[float],
+    centers: npt.NDArray[np.float64] | None,
+    tangents: npt.NDArray[np.float64] | None,
+    edges: int,
+    torque_scale: float,
+    method: str,
+    threads: int,
+) -> dict[str, npt.NDArray[np.float64] | npt.NDArray[np.bool_]]: ...
 def wrenches(
     contacts: npt.NDArray[np.float64],
     normals: npt.NDArray[np.float64],

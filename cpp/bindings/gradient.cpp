@@ -1,0 +1,74 @@
+#include <pybind11/stl.h>
+
+#include "common.hpp"
+#include "fgrasp/gradient.hpp"
+
+namespace py = pybind11;
+using namespace fgrasp;
+using fgrasp::bindings::Array;
+
+namespace {
+
+bool python_interrupted(Index) {
+  py::gil_scoped_acquire gil;
+  return PyErr_CheckSignals() != 0;
+}
+
+Method method_named(const std::string& name) {
+  if (name == "auto") return Method::Auto;
+  if (name == "qhull") return Method::Qhull;
+  if (name == "fast") return Method::Fast;
+  throw std::invalid_argument("method: expected \"auto\", \"qhull\" or \"fast\", got \"" + name +
+                              "\"");
+}
+
+py::array_t<double> vector_array(std::vector<double>&& v) {
+  const std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(v.size())};
+  return bindings::owning_array(std::move(v), shape);
+}
+
+py::dict gradient_batch_py(const Array& contacts, const Array& normals,
+                           const std::vector<double>& mus, const std::optional<Array>& centers,
+                           const std::optional<Array>& tangents, int edges, double torque_scale,
+                           const std::string& method, int threads) {
+  const auto arrays = bindings::batch_arrays(contacts, normals, centers, tangents);
+  const GraspBatchView view = arrays.view();
+  BatchOptions options;
+  options.wrench.edges = edges;
+  options.wrench.torque_scale = torque_scale;
+  options.threads = threads;
+  options.method = method_named(method);
+  GradientBatch out;
+  bool finished = false;
+  {
+    py::gil_scoped_release nogil;
+    finished = gradient_batch(view, mus, options, out, python_interrupted);
+  }
+  if (!finished) throw py::error_already_set();
+  const py::ssize_t n = view.count, m = view.contacts_per_grasp;
+  py::dict d;
+  py::array_t<bool> kink(n);
+  for (py::ssize_t g = 0; g < n; ++g) kink.mutable_at(g) = out.kink[static_cast<size_t>(g)] != 0;
+  d["value"] = vector_array(std::move(out.value));
+  d["contacts"] = bindings::owning_array(std::move(out.contacts), {n, m, 3});
+  d["normals"] = bindings::owning_array(std::move(out.normals), {n, m, 3});
+  d["tangents"] = bindings::owning_array(std::move(out.tangents), {n, m, 3});
+  d["center"] = bindings::owning_array(std::move(out.center), {n, 3});
+  d["mu"] = vector_array(std::move(out.mu));
+  d["torque_scale"] = vector_array(std::move(out.torque_scale));
+  d["normal"] = bindings::owning_array(std::move(out.normal), {n, 6});
+  d["kink"] = kink;
+  return d;
+}
+
+}  // namespace
+
+void define_gradient(py::module_& m) {
+  m.def("gradient_batch", &gradient_batch_py, py::arg("contacts"), py::arg("normals"),
+        py::arg("mus"), py::arg("centers"), py::arg("tangents"), py::arg("edges"),
+        py::arg("torque_scale"), py::arg("method"), py::arg("threads"),
+        "Signed quality Q^ of N grasps (N, m, 3) at one friction value or one per grasp, with "
+        "its derivatives with respect to contacts, normals, tangents, centre, mu and torque "
+        "scale, the answering hyperplane's outward normal (N, 6) and the kink flags (N,). "
+        "Validated in C++; runs without the GIL and stops on Ctrl-C.");
+}

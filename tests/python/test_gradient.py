@@ -1,0 +1,235 @@
+"""Exact gradients of Q^ against finite differences, kinks, and the unresisted wrench."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.optimize import nnls
+from scipy.spatial import ConvexHull
+
+import fgrasp
+from fgrasp._validate import grasp_batch
+from fgrasp.options import QualityOptions
+from fgrasp.quality import evaluate
+
+EDGES = 4
+SCALE = 0.7  # a torque scale other than 1, with a centre away from the origin
+
+
+def _random_grasps(rng, n, m):
+    c = rng.normal(size=(n, m, 3))
+    c /= np.linalg.norm(c, axis=2, keepdims=True)
+    normals = -c + 0.4 * rng.normal(size=c.shape)
+    tangents = rng.normal(size=c.shape)
+    center = 0.2 * rng.normal(size=(n, 3))
+    mu = rng.uniform(0.2, 1.0, size=n)
+    return c, normals, tangents, center, mu
+
+
+def _hull_facets(w):
+    """Distinct hyperplanes of conv W by scipy's qhull: unit outward normals and offsets."""
+    hull = ConvexHull(w, qhull_options="Q0")
+    a, b = hull.equations[:, :6], -hull.equations[:, 6]
+    order = np.argsort(b)
+    return a[order], b[order]
+
+
+def _margin(w):
+    """The least offset, the gap to the next hyperplane's, and that least facet's normal."""
+    a, b = _hull_facets(w)
+    other = np.linalg.norm(a - a[0], axis=1) > 1e-6
+    return b[0], (b[other].min() - b[0]) if other.any() else np.inf, a[0]
+
+
+def _signed(c, n, t, z, mu, s):
+    """Q^ of a batch with one friction value per grasp."""
+    grasps = grasp_batch(c, n, z, t)
+    options = QualityOptions(edges=EDGES, torque_scale=s)
+    return evaluate(grasps, mu, "signed", options, mu_per_grasp=True)[:, 0]
+
+
+def _central_differences(c, n, t, z, mu, s, h=1e-6):
+    """Central differences of Q^ in every input entry, each (k, entries): contacts, normals,
+    tangents, center, mu, torque_scale."""
+    out = []
+    args = [c, n, t, z, mu]
+    for slot in range(5):
+        x = args[slot]
+        d = np.empty((len(c), x[0].size))
+        for e in range(x[0].size):
+            sides = []
+            for sign in (1, -1):
+                y = x.reshape(len(c), -1).copy()
+                y[:, e] += sign * h
+                moved = list(args)
+                moved[slot] = y.reshape(x.shape)
+                sides.append(_signed(*moved, s))
+            d[:, e] = (sides[0] - sides[1]) / (2 * h)
+        out.append(d)
+    out.append(((_signed(*args, s + h) - _signed(*args, s - h)) / (2 * h))[:, None])
+    return out
+
+
+def _unique_with_margin(g, c, n, t, z, mu, s, margin):
+    """The grasps off the plateau whose least facet leads every other hyperplane by `margin`,
+    on scipy's independent hull."""
+    chosen = []
+    for i in np.flatnonzero(g.value != 0.0):
+        w = fgrasp.wrenches(
+            c[i], n[i], mu[i], edges=EDGES, center=z[i], tangents=t[i], torque_scale=s
+        )
+        least, gap, _ = _margin(w)
+        assert abs(least - g.value[i]) < 1e-9
+        if gap > margin:
+            chosen.append(i)
+    return np.array(chosen)
+
+
+def test_directional_derivatives_match_central_differences_where_the_facet_is_unique():
+    rng = np.random.default_rng(3)
+    c, n, t, z, mu = _random_grasps(rng, 2000, 4)
+    g = fgrasp.quality_gradient(c, n, mu, edges=EDGES, center=z, tangents=t, torque_scale=SCALE)
+    assert np.array_equal(g.value, _signed(c, n, t, z, mu, SCALE))
+    plateau = g.value == 0.0
+    assert plateau.sum() > 10
+    for field in (g.contacts, g.normals, g.tangents, g.center):
+        assert np.all(field[plateau] == 0.0)
+    assert np.all(g.mu[plateau] == 0.0) and np.all(g.torque_scale[plateau] == 0.0)
+    # A step of h moves every offset by at most ~|grad| h << margin: the facet stays the least.
+    chosen = _unique_with_margin(g, c, n, t, z, mu, SCALE, 1e-4)
+    assert len(chosen) > 1500
+    assert not g.kink[chosen].any()
+    args = [x[chosen] for x in (c, n, t, z, mu)]
+    exact = [x[chosen] for x in (g.contacts, g.normals, g.tangents, g.center, g.mu)]
+    h = 1e-6
+    for _ in range(3):  # random directions in the space of all inputs at once
+        d = [rng.normal(size=x.shape) for x in args]
+        plus = _signed(*[x + h * e for x, e in zip(args, d)], SCALE)
+        minus = _signed(*[x - h * e for x, e in zip(args, d)], SCALE)
+        fd = (plus - minus) / (2 * h)
+        ex = sum((e * dd).reshape(len(chosen), -1).sum(axis=1) for e, dd in zip(exact, d))
+        assert np.abs(ex - fd).max() < 1e-6 * (1 + np.abs(ex).max())
+
+
+def test_every_derivative_matches_central_differences():
+    rng = np.random.default_rng(4)
+    c, n, t, z, mu = _random_grasps(rng, 200, 4)
+    g = fgrasp.quality_gradient(c, n, mu, edges=EDGES, center=z, tangents=t, torque_scale=SCALE)
+    chosen = _unique_with_margin(g, c, n, t, z, mu, SCALE, 1e-4)
+    assert len(chosen) > 100
+    fd = _central_differences(*[x[chosen] for x in (c, n, t, z, mu)], SCALE)
+    exact = [g.contacts, g.normals, g.tangents, g.center, g.mu[:, None], g.torque_scale[:, None]]
+    for e, d in zip(exact, fd):
+        e = e[chosen].reshape(len(chosen), -1)
+        assert np.abs(e - d).max() < 1e-6 * (1 + np.abs(e).max())
+
+
+def test_default_tangents_and_a_single_grasp():
+    rng = np.random.default_rng(5)
+    c, n, _, z, mu = _random_grasps(rng, 300, 4)
+    g = fgrasp.quality_gradient(c, n, mu, edges=EDGES, center=z, torque_scale=SCALE)
+    assert g.tangents is None
+    i = next(
+        i
+        for i in range(300)
+        if g.value[i] != 0.0
+        and _margin(
+            fgrasp.wrenches(c[i], n[i], mu[i], edges=EDGES, center=z[i], torque_scale=SCALE)
+        )[1]
+        > 1e-3
+    )
+    one = fgrasp.quality_gradient(c[i], n[i], mu[i], edges=EDGES, center=z[i], torque_scale=SCALE)
+    assert isinstance(one.value, float) and one.normals.shape == (4, 3)
+    assert one.value == g.value[i] and np.array_equal(one.normals, g.normals[i])
+    h = 1e-6
+    for k in range(4):
+        for j in range(3):
+            up, down = n[i].copy(), n[i].copy()
+            up[k, j] += h
+            down[k, j] -= h
+            q = [
+                fgrasp.quality(
+                    c[i], x, mu[i], edges=EDGES, center=z[i], torque_scale=SCALE, signed=True
+                )
+                for x in (up, down)
+            ]
+            assert abs((q[0] - q[1]) / (2 * h) - one.normals[k, j]) < 1e-6
+
+
+def test_flat_sets_use_the_distance_to_the_affine_hull():
+    rng = np.random.default_rng(11)
+    c, n, t, z, mu = _random_grasps(rng, 50, 1)  # one contact: a 2-D polygon, Q^ = -dist
+    g = fgrasp.quality_gradient(c, n, mu, edges=EDGES, center=z, tangents=t)
+    assert np.all(g.value < 0) and not g.kink.any()
+    fd = _central_differences(c, n, t, z, mu, 1.0)
+    for e, d in zip([g.contacts, g.normals, g.tangents, g.center], fd[:4]):
+        assert np.abs(e.reshape(50, -1) - d).max() < 1e-6
+
+
+def _symmetric_grasps(rng, n):
+    """Two contacts and their images under the half-turn about z (centre on the axis)."""
+    c, normals, tangents, _, mu = _random_grasps(rng, n, 2)
+    half = np.diag([-1.0, -1.0, 1.0])
+    join = lambda x: np.concatenate([x, x @ half], axis=1)  # noqa: E731
+    center = np.zeros((n, 3))
+    center[:, 2] = 0.1 * rng.normal(size=n)
+    return join(c), join(normals), join(tangents), center, mu
+
+
+def test_kinks_are_flagged_and_their_subgradient_is_in_the_hull_of_the_facets_gradients():
+    rng = np.random.default_rng(7)
+    c, n, t, z, mu = _symmetric_grasps(rng, 60)
+    g = fgrasp.quality_gradient(c, n, mu, edges=EDGES, center=z, tangents=t)
+    d = fgrasp.unresisted_wrench(c, n, mu, edges=EDGES, center=z, tangents=t)
+    half6 = np.diag([-1.0, -1.0, 1.0, -1.0, -1.0, 1.0])
+    # The half-turn maps W onto itself: a least facet it does not fix ties with its image.
+    tied = (g.value != 0.0) & (np.linalg.norm(d @ half6 - d, axis=1) > 1e-6)
+    assert tied.sum() >= 10
+    assert g.kink[tied].all()
+    for i in np.flatnonzero(tied)[:10]:
+        flat = lambda r: np.concatenate([r.contacts.ravel(), r.normals.ravel()])  # noqa: E731
+        sides = []
+        for _ in range(12):  # one-sided neighbours: each picks one of the tied facets
+            dc = 1e-7 * rng.normal(size=c[i].shape)
+            r = fgrasp.quality_gradient(
+                c[i] + dc, n[i], mu[i], edges=EDGES, center=z[i], tangents=t[i]
+            )
+            sides.append(flat(r))
+        gs = np.array(sides).T
+        target = np.concatenate([g.contacts[i].ravel(), g.normals[i].ravel()])
+        weight = 1e3
+        alpha, residual = nnls(
+            np.vstack([gs, weight * np.ones(gs.shape[1])]), np.concatenate([target, [weight]])
+        )
+        assert residual < 1e-4 * (1 + np.linalg.norm(target))
+
+
+def test_unresisted_wrench_against_the_hull_facets():
+    rng = np.random.default_rng(13)
+    c, n, t, z, mu = _random_grasps(rng, 400, 4)
+    d = fgrasp.unresisted_wrench(c, n, mu, edges=EDGES, center=z, tangents=t, torque_scale=SCALE)
+    q = _signed(c, n, t, z, mu, SCALE)
+    assert np.allclose(np.linalg.norm(d, axis=1), 1.0)
+    checked = 0
+    for i in range(400):
+        w = fgrasp.wrenches(
+            c[i], n[i], mu[i], edges=EDGES, center=z[i], tangents=t[i], torque_scale=SCALE
+        )
+        # The contacts apply at most Q^ along -d: -d is a supporting direction at Q^.
+        assert abs((w @ -d[i]).max() - q[i]) < 1e-9
+        if q[i] != 0.0:
+            least, gap, a = _margin(w)
+            if gap > 1e-6:
+                assert np.allclose(-d[i], a, atol=1e-8)
+                checked += 1
+    assert checked > 100
+
+
+def test_bad_input_names_the_argument():
+    c = np.eye(3)
+    with pytest.raises(ValueError, match="^mu:"):
+        fgrasp.quality_gradient(np.stack([c, c]), -np.stack([c, c]), [0.5, 0.5, 0.5])
+    with pytest.raises(ValueError, match="^normals:"):
+        fgrasp.quality_gradient(c, np.zeros((3, 3)), 0.5)
+    with pytest.raises(ValueError, match="^mu:"):
+        fgrasp.unresisted_wrench(c, -c, -1.0)
