@@ -28,6 +28,7 @@ __all__ = [
     "MU_MAX",
     "MIN_FRICTION_TOL",
     "FD_STEP",
+    "FRAME_STEP",
     "RADIUS_FD_STEP",
     "SAMPLING_GRID",
     "BISECTION_STEPS",
@@ -78,6 +79,11 @@ FD_STEP = 1e-4
 """Finite-difference step h of the ascent gradients, in surface coordinates: Q^ changes by about
 |g| h ~ 1e-5 across a stencil, far above the core's rounding (~1e-14), and a stencil seldom
 straddles a kink of the minimum over facets or a jump of S."""
+
+FRAME_STEP = 1e-5
+"""Step of the central differences of a contact frame (normals, cone tangents) along the surface
+in the analytic gradients: the frame is smooth and computed without a hull, so rounding
+(~1e-16 / h) and truncation (~h^2) both stay near 1e-10."""
 
 # -- Parametric surfaces ------------------------------------------------------------------------
 RADIUS_FD_STEP = 1e-4

@@ -8,9 +8,12 @@ from scipy.optimize import nnls
 from scipy.spatial import ConvexHull
 
 import fgrasp
+from fgrasp import synthesis as sy
 from fgrasp._validate import grasp_batch
 from fgrasp.options import QualityOptions
 from fgrasp.quality import evaluate
+from fgrasp.surfaces import SURFACES, all_triples
+from fgrasp.synthesis.objectives import SignedQuality
 
 EDGES = 4
 SCALE = 0.7  # a torque scale other than 1, with a centre away from the origin
@@ -233,3 +236,58 @@ def test_bad_input_names_the_argument():
         fgrasp.quality_gradient(c, np.zeros((3, 3)), 0.5)
     with pytest.raises(ValueError, match="^mu:"):
         fgrasp.unresisted_wrench(c, -c, -1.0)
+
+
+def _chain_rule_error(surface, x):
+    objective = SignedQuality(surface, 0.4, QualityOptions(), None)
+    value, exact = objective.value_and_gradient(x)
+    same, fd = sy.fd_gradient(objective, x, h=1e-6, scheme="central", surface=surface)
+    assert np.allclose(value, same, rtol=0, atol=1e-12)  # fd_gradient re-projects mesh points
+    return np.abs(exact - fd).reshape(len(x), -1).max(axis=1) / (
+        1 + np.abs(fd).reshape(len(x), -1).max(axis=1)
+    )
+
+
+@pytest.mark.parametrize("name", ["bottle", "box"])
+def test_chain_rule_to_surface_coordinates_matches_differences_of_the_objective(name):
+    surface = SURFACES[name]
+    uv, _, _ = surface.sample(8, seed=2)
+    x = uv[all_triples(8)]
+    error = _chain_rule_error(surface, x)
+    # Differences at 1e-6 straddle a kink or a jump of the pair test only by chance.
+    assert np.median(error) < 1e-7 and (error < 1e-5).mean() > 0.95
+
+
+def test_chain_rule_on_a_mesh_matches_differences_of_the_objective():
+    vertices, faces = SURFACES["bottle"].tessellate(48, 96)
+    with pytest.warns(fgrasp.MeshWarning):
+        mesh = fgrasp.Mesh(vertices, faces, name="bottle mesh")
+    x = mesh.sample_coordinates(8, seed=3)[all_triples(8)]
+    error = _chain_rule_error(mesh, x)
+    assert np.median(error) < 1e-7 and (error < 1e-5).mean() > 0.95
+
+
+def test_analytic_ascent_evaluates_each_grasp_once_per_step():
+    surface = SURFACES["bottle"]
+    inner = SignedQuality(surface, 0.4, QualityOptions(), None)
+    calls = []
+
+    class Counted:
+        def __call__(self, coords, similar=1):
+            calls.append(("value", len(coords)))
+            return inner(coords, similar)
+
+        def value_and_gradient(self, coords):
+            calls.append(("gradient", len(coords)))
+            return inner.value_and_gradient(coords)
+
+    uv, _, _ = surface.sample(6, seed=4)
+    x = uv[all_triples(6)]
+    up = sy.gradient_ascent(Counted(), x, steps=5, delta=0.01, return_values=True)
+    assert calls == [("gradient", len(x))] * 5 + [("value", len(x))]
+    assert np.mean(up.values[-1] - up.values[0]) > 0
+    calls.clear()
+    sy.gradient_ascent(Counted(), x, steps=2, delta=0.01, gradient="fd")
+    assert calls == [("value", len(x) * 7)] * 2
+    with pytest.raises(ValueError, match="^gradient:"):
+        sy.algorithm1(surface, x, N=2, M=1, gradient="exact")

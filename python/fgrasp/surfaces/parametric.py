@@ -18,7 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from fgrasp import _validate as v
-from fgrasp.constants import RADIUS_FD_STEP, SAMPLING_GRID
+from fgrasp.constants import FRAME_STEP, RADIUS_FD_STEP, SAMPLING_GRID
 from fgrasp.surfaces.sampling import area_uniform_parameters
 
 __all__ = ["Surface", "ParameterDomain", "PARAMETER_DOMAIN"]
@@ -259,6 +259,27 @@ class Surface(ParameterDomain):
         point, t_u, t_th = self._frame(uv)
         n = self._inward_normal(t_u, t_th)
         return point, n, self._unit_tangent(t_th, n)
+
+    def frame_derivatives(self, uv: npt.ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Derivatives of `contact_frame` along ``(u, θ)``, each ``(..., 2, 3)``.
+
+        The points' are exact, ``(t_u, t_θ)``; the normals' and cone tangents' are central
+        differences (step ``FRAME_STEP`` = 1e-5) of the frame built from the radius function's
+        first derivatives, which needs no second derivatives of ``f`` (error about 1e-10).
+        """
+        uv = np.asarray(uv, dtype=float)
+        _, t_u, t_th = self._frame(uv)
+        d_points = np.stack([t_u, t_th], axis=-2)
+        d_normals = np.empty_like(d_points)
+        d_tangents = np.empty_like(d_points)
+        for k in range(2):
+            step = np.zeros(2)
+            step[k] = FRAME_STEP
+            _, n_plus, t_plus = self.contact_frame(uv + step)
+            _, n_minus, t_minus = self.contact_frame(uv - step)
+            d_normals[..., k, :] = (n_plus - n_minus) / (2.0 * FRAME_STEP)
+            d_tangents[..., k, :] = (t_plus - t_minus) / (2.0 * FRAME_STEP)
+        return d_points, d_normals, d_tangents
 
     def area_element(self, uv: npt.ArrayLike) -> FloatArray:
         """|t_u × t_θ|, so that dA = area_element du dθ; ``(...)``."""

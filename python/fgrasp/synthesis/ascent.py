@@ -19,6 +19,7 @@ from fgrasp.constants import FD_STEP
 from fgrasp.contact_surface import ContactSurface
 from fgrasp.surfaces.parametric import PARAMETER_DOMAIN
 from fgrasp.synthesis.gradients import (
+    GRADIENTS,
     SCHEMES,
     Objective,
     check_coordinates,
@@ -80,6 +81,23 @@ def direction(
     return out.reshape(grad.shape)
 
 
+def value_and_gradient(
+    domain: ContactSurface, objective: Objective, x: np.ndarray, h: float, scheme: str,
+    gradient: str,
+) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """The objective ``(G,)`` and its gradient ``(G, m, 2)`` at ``x``: the objective's own exact
+    one (``value_and_gradient``) for ``gradient="analytic"`` where it has one, else finite
+    differences (one call for all stencil points)."""
+    exact = getattr(objective, "value_and_gradient", None)
+    if gradient == "analytic" and exact is not None:
+        value, grad = exact(x)
+        return np.asarray(value, dtype=float), np.asarray(grad, dtype=float)
+    points, spacing = stencil(domain, x, h, scheme)
+    stencil_values = evaluate_points(objective, points)
+    grad = differences(stencil_values, spacing, scheme).reshape(*x.shape[:2], 2)
+    return stencil_values[:, 0], grad
+
+
 def run_ascent(
     domain: ContactSurface,
     objective: Objective,
@@ -92,18 +110,17 @@ def run_ascent(
     trajectory: list | None,
     values: list | None,
     bar,
+    gradient: str = "analytic",
 ) -> np.ndarray:
     """The loop of `gradient_ascent` on checked arguments; appends iterates and values."""
     G = len(x)
     for _ in range(steps):
         if G == 0:
             break
-        points, spacing = stencil(domain, x, h, scheme)
-        stencil_values = evaluate_points(objective, points)
-        grad = differences(stencil_values, spacing, scheme).reshape(*x.shape[:2], 2)
-        d = direction(domain, x, stencil_values[:, 0], grad, rule)
+        value, grad = value_and_gradient(domain, objective, x, h, scheme, gradient)
+        d = direction(domain, x, value, grad, rule)
         if values is not None:
-            values.append(stencil_values[:, 0])  # the value at the iterate the step starts from
+            values.append(value)  # the value at the iterate the step starts from
         x = domain.canonical(domain.displace(x, delta * d)[0])
         if trajectory is not None:
             trajectory.append(x)
@@ -113,7 +130,10 @@ def run_ascent(
     return x
 
 
-def check_ascent(steps, delta, h, rule, scheme, steps_name="steps") -> tuple[int, float, float]:
+def check_ascent(
+    steps, delta, h, rule, scheme, steps_name="steps", gradient="analytic"
+) -> tuple[int, float, float]:
+    v.choice(gradient, "gradient", GRADIENTS)
     steps = v.count(steps, steps_name, 0)
     delta = v.positive(delta, "delta")
     h = check_step(h)
@@ -143,6 +163,7 @@ def gradient_ascent(
     return_trajectory: bool = False,
     return_values: bool = False,
     progress: bool | str = False,
+    gradient: str = "analytic",
 ) -> AscentResult:
     """Fixed-step gradient ascent of any vectorised objective on contact coordinates.
 
@@ -175,6 +196,11 @@ def gradient_ascent(
         the centre of each stencil; the last costs one extra call of G points).
     progress : bool or str
         Show a progress bar (tqdm, when installed); a string is its label.
+    gradient : {"analytic", "fd"}
+        ``"analytic"`` (default): an objective with a method ``value_and_gradient(coords) ->
+        (values (K,), gradients (K, m, 2))`` (the signed quality of `fgrasp.synthesis.F_mu`)
+        gives its exact gradient, one evaluation per grasp and step; other objectives, and
+        ``"fd"``, use the finite differences of ``h`` and ``scheme``.
 
     Returns
     -------
@@ -182,25 +208,27 @@ def gradient_ascent(
     """
     return ascend_objective(
         objective, coords, surface, steps, delta, h, rule, scheme, return_trajectory,
-        return_values, progress,
+        return_values, progress, gradient,
     )  # fmt: skip
 
 
 def ascend_objective(
     objective, coords, surface, steps, delta, h, rule, scheme, return_trajectory, return_values,
-    progress,
+    progress, gradient="analytic",
 ) -> AscentResult:  # fmt: skip
     """`gradient_ascent` with positional arguments, for the procedures built on it."""
     domain = surface if surface is not None else PARAMETER_DOMAIN
     x = check_coordinates(domain, coords)
-    steps, delta, h = check_ascent(steps, delta, h, rule, scheme)
+    steps, delta, h = check_ascent(steps, delta, h, rule, scheme, gradient=gradient)
     v.function(objective, "objective")
     trajectory = [x] if v.flag(return_trajectory, "return_trajectory") else None
     values = [] if v.flag(return_values, "return_values") else None
     label = progress if isinstance(progress, str) else "gradient ascent"
     bar = progress_bar(total=steps, desc=label, enabled=bool(progress))
     try:
-        x = run_ascent(domain, objective, x, steps, delta, h, rule, scheme, trajectory, values, bar)
+        x = run_ascent(
+            domain, objective, x, steps, delta, h, rule, scheme, trajectory, values, bar, gradient
+        )
     finally:
         bar.close()
     return pack(x, trajectory, values)

@@ -15,14 +15,24 @@ import numpy as np
 import numpy.typing as npt
 
 from fgrasp import _validate as v
-from fgrasp.constants import FD_STEP
+from fgrasp.constants import FD_STEP, FRAME_STEP
 from fgrasp.contact_surface import ContactSurface
 from fgrasp.surfaces.parametric import PARAMETER_DOMAIN
 
-__all__ = ["Objective", "SCHEMES", "fd_gradient", "stencil", "check_coordinates"]
+__all__ = [
+    "Objective",
+    "SCHEMES",
+    "GRADIENTS",
+    "fd_gradient",
+    "stencil",
+    "check_coordinates",
+    "frame_derivatives",
+    "to_local",
+]
 
 Objective = Callable[..., np.ndarray]
 SCHEMES = ("forward", "central")
+GRADIENTS = ("analytic", "fd")
 
 
 def check_coordinates(domain: ContactSurface, x: npt.ArrayLike, name: str = "coords") -> np.ndarray:
@@ -166,3 +176,51 @@ def fd_gradient(
     points, spacing = stencil(domain, x, h, scheme)
     values = evaluate_points(objective, points)
     return values[:, 0], differences(values, spacing, scheme).reshape(*x.shape[:2], 2)
+
+
+def frame_derivatives(
+    surface: ContactSurface, x: np.ndarray, h: float = FRAME_STEP
+) -> tuple[np.ndarray, ...]:
+    """Derivatives of the contact frame along the two local tangent coordinates.
+
+    Returns ``(dpoints, dnormals, dtangents)``, each ``(..., 2, 3)``: entry ``k`` is the
+    derivative of the contact point, inward normal and cone tangent of `contact_frame` along
+    local coordinate ``k``. A surface with a method ``frame_derivatives(x)`` answers itself (the
+    parametric surfaces do); otherwise central differences of `contact_frame` along `displace`
+    (one-sided where the surface ends), which any contact surface supports.
+    """
+    own = getattr(surface, "frame_derivatives", None)
+    if own is not None:
+        return own(x)
+    return frame_differences(surface, x, h)
+
+
+def frame_differences(surface: ContactSurface, x: np.ndarray, h: float = FRAME_STEP):
+    """`frame_derivatives` by central differences of `contact_frame` along `displace`."""
+    lead = x.shape[: x.ndim - len(surface.coordinate_shape)]
+    out = [np.empty((*lead, 2, 3)) for _ in range(3)]
+    for k in range(2):
+        step = np.zeros((*lead, 2))
+        step[..., k] = h
+        plus, taken_plus, _ = surface.displace(x, step)
+        minus, taken_minus, _ = surface.displace(x, -step)
+        spacing = (taken_plus[..., k] - taken_minus[..., k])[..., None]
+        for part, (a, b) in enumerate(
+            zip(surface.contact_frame(plus), surface.contact_frame(minus))
+        ):
+            out[part][..., k, :] = (a - b) / spacing
+    return tuple(out)
+
+
+def to_local(surface: ContactSurface, x: np.ndarray, d_points, d_normals, d_tangents) -> np.ndarray:
+    """The chain rule from the grasp to local tangent coordinates: ``(..., 2)``.
+
+    ``d_points``, ``d_normals``, ``d_tangents`` ``(..., 3)`` are derivatives of an objective with
+    respect to the contact points, normals and cone tangents of `contact_frame` at ``x``.
+    """
+    dp, dn, dt = frame_derivatives(surface, x)
+    return (
+        np.einsum("...c,...kc->...k", d_points, dp)
+        + np.einsum("...c,...kc->...k", d_normals, dn)
+        + np.einsum("...c,...kc->...k", d_tangents, dt)
+    )

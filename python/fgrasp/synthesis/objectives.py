@@ -18,10 +18,11 @@ import numpy.typing as npt
 from fgrasp import _validate as v
 from fgrasp.constants import MU, SENSITIVITY_A, SENSITIVITY_B, SENSITIVITY_N
 from fgrasp.contact_surface import ContactSurface, check_surface
+from fgrasp.gradient import quality_gradient
 from fgrasp.options import QualityOptions
 from fgrasp.quality import evaluate
 from fgrasp.sensitivity import ALGORITHMS, phi_of
-from fgrasp.synthesis.gradients import check_coordinates
+from fgrasp.synthesis.gradients import check_coordinates, to_local
 
 __all__ = ["F_mu", "H", "SignedQuality", "grasps_at"]
 
@@ -55,6 +56,26 @@ class SignedQuality:
         return evaluate(
             g, np.array([self.mu]), "signed", self.options, self.threads, similar=similar
         )[:, 0]
+
+    def value_and_gradient(self, coords: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``F_mu`` and its exact gradient in local tangent coordinates, ``(K,)`` and
+        ``(K, m, 2)``: one quality evaluation per grasp (`fgrasp.quality_gradient`), by the
+        chain rule through the surface's contact frame (`frame_derivatives`)."""
+        x = self.surface.canonical(coords)
+        points, normals, tangents = self.surface.contact_frame(x)
+        g = quality_gradient(
+            points,
+            normals,
+            self.mu,
+            edges=self.options.edges,
+            center=self.surface.center_of_mass,
+            torque_scale=self.options.torque_scale,
+            tangents=tangents,
+            method=self.options.method,
+            threads=self.threads,
+        )
+        grad = to_local(self.surface, x, g.contacts, g.normals, g.tangents)
+        return np.atleast_1d(g.value), grad
 
 
 def F_mu(

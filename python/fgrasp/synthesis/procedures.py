@@ -35,6 +35,7 @@ def ascend(
     progress: bool | str = False,
     options: QualityOptions | None = None,
     threads: int | None = None,
+    gradient: str = "analytic",
 ) -> AscentResult:
     """Plain gradient ascent of ``F_mu`` (Sec. IV-E's baseline: ``F_0.2``, 200 steps of 0.05).
 
@@ -51,6 +52,9 @@ def ascend(
         Cone edges, torque scale and quality method.
     threads : int, optional
         OpenMP threads.
+    gradient : {"analytic", "fd"}
+        The exact gradient of ``F_mu`` (`fgrasp.quality_gradient`, one evaluation per grasp and
+        step; default) or the finite differences of ``h`` and ``scheme``.
 
     Returns
     -------
@@ -59,7 +63,7 @@ def ascend(
     surface = check_surface(surface)
     objective = SignedQuality(surface, v.friction(mu), options or QualityOptions(), threads)
     settings = (steps, delta, h, rule, scheme, return_trajectory, return_values, progress)
-    return ascend_objective(objective, coords, surface, *settings)
+    return ascend_objective(objective, coords, surface, *settings, gradient)
 
 
 def ascend_phi(
@@ -80,6 +84,7 @@ def ascend_phi(
     progress: bool | str = False,
     options: QualityOptions | None = None,
     threads: int | None = None,
+    gradient: str = "analytic",
 ) -> AscentResult:
     """Fixed-step gradient ascent of ``H^n_{a,b,mu}`` = ``Phi`` (Sec. IV-D, Figs. 7-9).
 
@@ -96,7 +101,7 @@ def ascend_phi(
         Of ``Phi``; the paper's 0.6, 0.2, 1.0, 20.
     steps, delta, h, rule, scheme, return_trajectory, return_values, progress
         As in `gradient_ascent`.
-    options, threads
+    options, threads, gradient
         As in `ascend`.
 
     Returns
@@ -110,7 +115,7 @@ def ascend_phi(
         H, surface, mu=mu, a=a, b=b, n=n, options=options, threads=threads
     )
     settings = (steps, delta, h, rule, scheme, return_trajectory, return_values, progress)
-    return ascend_objective(objective, coords, surface, *settings)
+    return ascend_objective(objective, coords, surface, *settings, gradient)
 
 
 def friction_schedule(mu_start: float = 1.0, mu_end: float = 0.2, N: int = 50) -> np.ndarray:
@@ -147,6 +152,7 @@ def algorithm1(
     progress: bool | str = False,
     options: QualityOptions | None = None,
     threads: int | None = None,
+    gradient: str = "analytic",
 ) -> AscentResult:
     """Algorithm 1 (Sec. III-C): ascent of ``F_mu`` while ``mu`` descends to ``mu_end``.
 
@@ -177,7 +183,7 @@ def algorithm1(
     return_values : bool
         Keep ``F_mu`` at each iterate, with the ``mu`` of the step that starts there (the last
         row: ``F_mu_end`` of the result).
-    options, threads
+    options, threads, gradient
         As in `ascend`.
 
     Returns
@@ -186,7 +192,7 @@ def algorithm1(
     """
     surface = check_surface(surface)
     mus = friction_schedule(mu_start, mu_end, N)
-    M, delta, h = check_ascent(M, delta, h, rule, scheme, "M")
+    M, delta, h = check_ascent(M, delta, h, rule, scheme, "M", gradient)
     x = check_coordinates(surface, coords)
     options = options or QualityOptions()
     if levels is None:
@@ -206,7 +212,9 @@ def algorithm1(
         for i in levels:
             objective = SignedQuality(surface, float(mus[i]), options, threads)
             stage = [] if values is not None else None
-            x = run_ascent(surface, objective, x, M, delta, h, rule, scheme, trajectory, stage, bar)
+            x = run_ascent(
+                surface, objective, x, M, delta, h, rule, scheme, trajectory, stage, bar, gradient
+            )
             if values is not None:
                 # Rows at the iterates of this stage, under its mu; the stage's last row (its end
                 # point) is the next stage's first, so only the final stage keeps it.
