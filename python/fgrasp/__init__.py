@@ -10,7 +10,13 @@ synthesis live in the subpackages `fgrasp.surfaces`, `fgrasp.synthesis` and `fgr
 from fgrasp import _core
 from fgrasp.constants import MAX_MAGNITUDE, QUALITY_REL_TOL
 from fgrasp.contact_surface import ContactSurface
-from fgrasp.gradient import QualityGradient, quality_gradient, unresisted_wrench
+from fgrasp.gradient import (
+    QualityGradient,
+    phi_gradient,
+    quality_gradient,
+    sensitivity_gradient,
+    unresisted_wrench,
+)
 from fgrasp.mesh import Mesh, MeshWarning
 from fgrasp.options import QualityOptions
 from fgrasp.quality import force_closure, quality, wrenches
@@ -30,6 +36,8 @@ __all__ = [
     "force_closure",
     "quality_gradient",
     "unresisted_wrench",
+    "sensitivity_gradient",
+    "phi_gradient",
     "QualityGradient",
     "sample_generic",
     "sensitivity",

@@ -13,10 +13,27 @@ import numpy.typing as npt
 
 from fgrasp import _core
 from fgrasp import _validate as v
-from fgrasp.constants import EDGES, METHOD, TORQUE_SCALE
+from fgrasp.constants import (
+    EDGES,
+    METHOD,
+    MU,
+    SENSITIVITY_A,
+    SENSITIVITY_B,
+    SENSITIVITY_N,
+    TORQUE_SCALE,
+)
 from fgrasp.options import QualityOptions
+from fgrasp.sensitivity import _first_index, phi_from, sensitivity_of
 
-__all__ = ["QualityGradient", "quality_gradient", "unresisted_wrench"]
+__all__ = [
+    "QualityGradient",
+    "quality_gradient",
+    "unresisted_wrench",
+    "sensitivity_gradient",
+    "phi_gradient",
+]
+
+_FIELDS = ("contacts", "normals", "tangents", "center", "mu", "torque_scale")
 
 
 @dataclass(frozen=True)
@@ -49,16 +66,12 @@ class QualityGradient:
     kink: bool | np.ndarray
 
 
-def _core_gradient(contacts, normals, mu, edges, center, torque_scale, tangents, method, threads):
-    g = v.grasp_batch(contacts, normals, center, tangents)
-    mus, scalar = v.friction_values(mu)
-    if not scalar and len(mus) != len(g):
-        raise v.fail("mu", f"one friction value or one per grasp ({len(g)})", mus)
-    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
-    out = _core.gradient_batch(
+def _batch_gradient(g: v.GraspBatch, mus: np.ndarray, options: QualityOptions, threads) -> dict:
+    """One core call: Q^ and its derivatives for a canonical batch at one or per-grasp mus."""
+    return _core.gradient_batch(
         g.contacts,
         g.normals,
-        mus.tolist(),
+        np.asarray(mus, dtype=float).tolist(),
         g.center,
         g.tangents,
         options.edges,
@@ -66,7 +79,28 @@ def _core_gradient(contacts, normals, mu, edges, center, torque_scale, tangents,
         options.method,
         v.threads(threads),
     )
-    return g, out
+
+
+def _core_gradient(contacts, normals, mu, edges, center, torque_scale, tangents, method, threads):
+    g = v.grasp_batch(contacts, normals, center, tangents)
+    mus, scalar = v.friction_values(mu)
+    if not scalar and len(mus) != len(g):
+        raise v.fail("mu", f"one friction value or one per grasp ({len(g)})", mus)
+    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
+    return g, _batch_gradient(g, mus, options, threads)
+
+
+def _result(g: v.GraspBatch, fields: dict) -> QualityGradient:
+    """The dataclass of core arrays, single-grasp results unwrapped."""
+    fields = dict(fields)
+    if g.tangents is None:
+        fields["tangents"] = None
+    if g.single:
+        fields = {
+            k: (None if a is None else (a[0].item() if a.ndim == 1 else a[0]))
+            for k, a in fields.items()
+        }
+    return QualityGradient(**fields)
 
 
 def quality_gradient(
@@ -110,22 +144,7 @@ def quality_gradient(
     g, out = _core_gradient(
         contacts, normals, mu, edges, center, torque_scale, tangents, method, threads
     )
-    fields = {
-        "value": out["value"],
-        "contacts": out["contacts"],
-        "normals": out["normals"],
-        "tangents": out["tangents"] if g.tangents is not None else None,
-        "center": out["center"],
-        "mu": out["mu"],
-        "torque_scale": out["torque_scale"],
-        "kink": out["kink"],
-    }
-    if g.single:
-        fields = {
-            k: (None if a is None else (a[0].item() if a.ndim == 1 else a[0]))
-            for k, a in fields.items()
-        }
-    return QualityGradient(**fields)
+    return _result(g, {k: out[k] for k in ("value", *_FIELDS, "kink")})
 
 
 def unresisted_wrench(
@@ -161,3 +180,93 @@ def unresisted_wrench(
     )
     d = -out["normal"]
     return d[0] if g.single else d
+
+
+def _sensitivity_parts(g: v.GraspBatch, a, b, n, options, threads):
+    """S of Definition 3.1 with its derivatives, as core-shaped arrays."""
+    a, b, n = v.friction_interval(a, b, n)
+    grid = a + np.arange(n + 1) * ((b - a) / n)
+    delta = (b - a) / n
+    value = sensitivity_of(g, a, b, n, "bisection", options, threads)
+    first = _first_index(g, grid, n - 1, options, threads)
+    count = len(g)
+    m = np.where(first >= 0, first, n)
+    # S = (Q(x_n) - Q(x_m)) / ((n - m) delta) between jumps of m: both Q are force-closed, Q = Q^.
+    end = _batch_gradient(g, np.full(count, grid[n]), options, threads)
+    start = _batch_gradient(g, grid[np.minimum(m, n)], options, threads)
+    weight = np.where(first >= 0, 1.0 / (np.maximum(n - m, 1) * delta), 0.0)
+    parts = {}
+    for k in _FIELDS:
+        w = weight.reshape(-1, *([1] * (end[k].ndim - 1)))
+        parts[k] = w * (end[k] - start[k])
+    parts["mu"] = np.zeros(count)  # S does not depend on the friction of Q_mu or Phi
+    parts["kink"] = (end["kink"] | start["kink"]) & (first >= 0)
+    return value, parts
+
+
+def sensitivity_gradient(
+    contacts: npt.ArrayLike,
+    normals: npt.ArrayLike,
+    a: float = SENSITIVITY_A,
+    b: float = SENSITIVITY_B,
+    n: int = SENSITIVITY_N,
+    *,
+    edges: int = EDGES,
+    center: npt.ArrayLike | None = None,
+    torque_scale: float = TORQUE_SCALE,
+    tangents: npt.ArrayLike | None = None,
+    method: str = METHOD,
+    threads: int | None = None,
+) -> QualityGradient:
+    """The friction sensitivity ``S^n_{a,b}`` (paper Definition 3.1) and its derivatives.
+
+    ``S = (Q(x_n) - Q(x_m)) / ((n - m) delta)`` with ``m`` the first stable grid index, which is
+    constant between its jumps, so the derivative is that of the two quality values. At a jump
+    of ``m`` (a grid friction value where the grasp enters force closure) S is discontinuous and
+    the derivative is that of the side the grasp is on; ``S = 0`` (never stable on the grid)
+    has derivative 0. ``value`` is `fgrasp.sensitivity`; ``mu`` is 0 (S does not depend on it);
+    ``kink`` flags a kink of either quality value. Arguments as `fgrasp.sensitivity`.
+    """
+    g = v.grasp_batch(contacts, normals, center, tangents)
+    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
+    value, parts = _sensitivity_parts(g, a, b, n, options, threads)
+    return _result(g, {"value": value, **parts})
+
+
+def phi_gradient(
+    contacts: npt.ArrayLike,
+    normals: npt.ArrayLike,
+    mu: float = MU,
+    a: float = SENSITIVITY_A,
+    b: float = SENSITIVITY_B,
+    n: int = SENSITIVITY_N,
+    *,
+    edges: int = EDGES,
+    center: npt.ArrayLike | None = None,
+    torque_scale: float = TORQUE_SCALE,
+    tangents: npt.ArrayLike | None = None,
+    method: str = METHOD,
+    threads: int | None = None,
+) -> QualityGradient:
+    """``Phi = Q_mu / S`` (paper Sec. III-A) and its derivatives, ``dQ/S - Q dS/S^2``.
+
+    Where ``Q_mu = 0`` (the ``Phi = 0`` plateau) and where ``S = 0`` (``Phi`` is 0 or ``inf``)
+    the derivatives are 0; at the jumps of ``S`` they are those of the side the grasp is on (see
+    `sensitivity_gradient`). ``value`` is `fgrasp.phi`. Arguments as `fgrasp.phi`.
+    """
+    mu = v.friction(mu)
+    g = v.grasp_batch(contacts, normals, center, tangents)
+    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
+    s, ds = _sensitivity_parts(g, a, b, n, options, threads)
+    q = _batch_gradient(g, np.array([mu]), options, threads)
+    quality = np.maximum(q["value"], 0.0)
+    value = phi_from(quality, s)
+    smooth = (quality > 0) & (s > 0)
+    inv = np.where(smooth, 1.0 / np.where(smooth, s, 1.0), 0.0)
+    ratio = np.where(smooth, quality * inv * inv, 0.0)
+    fields = {"value": value}
+    for k in _FIELDS:
+        shape = (-1, *([1] * (q[k].ndim - 1)))
+        fields[k] = inv.reshape(shape) * q[k] - ratio.reshape(shape) * ds[k]
+    fields["kink"] = smooth & (q["kink"] | ds["kink"])
+    return _result(g, fields)

@@ -13,7 +13,7 @@ from fgrasp._validate import grasp_batch
 from fgrasp.options import QualityOptions
 from fgrasp.quality import evaluate
 from fgrasp.surfaces import SURFACES, all_triples
-from fgrasp.synthesis.objectives import SignedQuality
+from fgrasp.synthesis.objectives import PhiObjective, SignedQuality
 
 EDGES = 4
 SCALE = 0.7  # a torque scale other than 1, with a centre away from the origin
@@ -291,3 +291,53 @@ def test_analytic_ascent_evaluates_each_grasp_once_per_step():
     assert calls == [("value", len(x) * 7)] * 2
     with pytest.raises(ValueError, match="^gradient:"):
         sy.algorithm1(surface, x, N=2, M=1, gradient="exact")
+
+
+def test_sensitivity_and_phi_gradients_match_differences_between_jumps():
+    surface = SURFACES["bottle"]
+    uv, _, _ = surface.sample(10, seed=5)
+    p, n, t = surface.contact_frame(uv[all_triples(10)])
+    kw = dict(center=surface.center_of_mass, tangents=t)
+    s = fgrasp.sensitivity_gradient(p, n, **kw)
+    phi = fgrasp.phi_gradient(p, n, 0.6, **kw)
+    assert np.array_equal(s.value, fgrasp.sensitivity(p, n, **kw))
+    assert np.array_equal(phi.value, fgrasp.phi(p, n, 0.6, **kw))
+    assert np.all(s.mu == 0.0)
+    flat = (phi.value == 0.0) | ~np.isfinite(phi.value)
+    assert np.all(phi.contacts[flat] == 0.0) and np.all(phi.normals[flat] == 0.0)
+    rng = np.random.default_rng(0)
+    d = [rng.normal(size=p.shape) for _ in range(3)]
+    h = 1e-6
+
+    def directional(fn, r):
+        fd = (fn(*(x + h * e for x, e in zip((p, n, t), d))) - fn(
+            *(x - h * e for x, e in zip((p, n, t), d))
+        )) / (2 * h)  # fmt: skip
+        exact = sum(
+            (g * e).sum(axis=(1, 2)) for g, e in zip((r.contacts, r.normals, r.tangents), d)
+        )
+        return np.abs(fd - exact)
+
+    def sens(pp, nn, tt):
+        return fgrasp.sensitivity(pp, nn, center=surface.center_of_mass, tangents=tt)
+
+    def score(pp, nn, tt):
+        return fgrasp.phi(pp, nn, 0.6, center=surface.center_of_mass, tangents=tt)
+
+    # A step of 1e-6 crosses a jump of the first stable index (or a kink) only by chance.
+    for fn, r, where in ((sens, s, s.value > 0), (score, phi, ~flat)):
+        error = directional(fn, r)[where]
+        assert where.sum() > 15 and np.median(error) < 1e-8 and (error < 1e-5).mean() > 0.9
+
+
+def test_phi_ascent_chain_rule_matches_differences():
+    surface = SURFACES["bottle"]
+    uv, _, _ = surface.sample(9, seed=6)
+    x = uv[all_triples(9)]
+    objective = PhiObjective(surface, 0.6, 0.2, 1.0, 20, None, None)
+    value, exact = objective.value_and_gradient(x)
+    same, fd = sy.fd_gradient(objective, x, h=1e-6, scheme="central")
+    assert np.array_equal(value, same)
+    smooth = (value > 0) & np.isfinite(value)
+    error = np.abs(exact - fd).reshape(len(x), -1).max(axis=1)[smooth]
+    assert smooth.sum() > 5 and np.median(error) < 1e-6 and (error < 1e-4).mean() > 0.9

@@ -104,7 +104,16 @@ def test_fig10_chains_resume_and_give_the_uninterrupted_result(tmp_path, monkeyp
     # only the missing ones and ends where an uninterrupted run ends.
     from fgrasp import synthesis as sy
 
-    tiny = {"fig10_algorithm1": {"runs": 2, "contacts": 6, "N": 6, "M": 2, "plain_steps": 4}}
+    tiny = {
+        "fig10_algorithm1": {
+            "runs": 2,
+            "contacts": 6,
+            "N": 6,
+            "M": 2,
+            "plain_steps": 4,
+            "gradients": ["analytic"],
+        }
+    }
     fresh = reproduce(
         out=tmp_path / "fresh", only=["fig10_algorithm1"], overrides=tiny, progress=False
     )

@@ -445,7 +445,14 @@ def _alg1_params(scale: str) -> dict:
         "h": sy.FD_STEP,
         "scheme": "forward",
         "rule": "normalized",
+        # Both gradients side by side: the exact one (the default) and the forward differences.
+        "gradients": ["analytic", "fd"],
     }
+
+
+def _method_key(what: str, gradient: str) -> str:
+    """``plain`` / ``alg1`` for the default analytic gradient, ``plain_fd`` / ``alg1_fd`` else."""
+    return what if gradient == "analytic" else f"{what}_{gradient}"
 
 
 def _stable(surface, uv, mu, ctx) -> np.ndarray:
@@ -472,7 +479,11 @@ _FIG10_BLOCK = 5
 
 def _alg1_run(p: dict, ctx: Context) -> Result:
     common = dict(delta=p["delta"], h=p["h"], rule=p["rule"], scheme=p["scheme"])
-    pct = {(n, k): [] for n in p["surfaces"] for k in ("random", "plain", "alg1")}
+    methods = [
+        (what, gradient) for gradient in p["gradients"] for what in ("alg1", "plain")
+    ]  # fmt: skip
+    keys = ["random"] + [_method_key(*m) for m in methods]
+    pct = {(n, k): [] for n in p["surfaces"] for k in keys}
     arrays: dict = {}
     triples = math.comb(p["contacts"], 3)
     # The runs of a surface ascend in batches of _FIG10_BLOCK runs (the grasps are independent:
@@ -495,23 +506,30 @@ def _alg1_run(p: dict, ctx: Context) -> Result:
     blocks = [range(a, min(a + _FIG10_BLOCK, p["runs"])) for a in range(0, p["runs"], _FIG10_BLOCK)]
     # The current iterate of each chain: (surface, method, first run of the block) -> (G, 3, 2).
     x = {
-        (n, what, blk.start): start[n][blk.start * triples : blk.stop * triples]
+        (n, _method_key(*m), blk.start): start[n][blk.start * triples : blk.stop * triples]
         for n in p["surfaces"]
-        for what in ("plain", "alg1")
+        for m in methods
         for blk in blocks
     }
 
-    def stage(name, what, block, key, arg):
+    def stage(name, what, gradient, block, key, arg):
         surface = fs.SURFACES[name]
+        method = _method_key(what, gradient)
 
         def run(threads):
-            here = x[name, what, block.start]
+            here = x[name, method, block.start]
             if what == "plain":
 
                 def compute():
                     return {
                         "x": sy.ascend(
-                            surface, here, p["mu_end"], steps=arg, threads=threads, **common
+                            surface,
+                            here,
+                            p["mu_end"],
+                            steps=arg,
+                            threads=threads,
+                            gradient=gradient,
+                            **common,
                         ).coords
                     }
             else:
@@ -527,24 +545,27 @@ def _alg1_run(p: dict, ctx: Context) -> Result:
                             M=p["M"],
                             levels=arg,
                             threads=threads,
+                            gradient=gradient,
                             **common,
                         ).coords
                     }
 
-            x[name, what, block.start] = ctx.step(
-                f"{name}-{what}-runs{block.start}-{key}", compute
+            x[name, method, block.start] = ctx.step(
+                f"{name}-{what}-{gradient}-runs{block.start}-{key}", compute
             )["x"]
 
         return run
 
     # The long chains first, so that the short ones fill the cores at the end.
     chains = [
-        [stage(n, "alg1", blk, levels.start, levels) for levels in alg1_stages]
+        [stage(n, "alg1", gradient, blk, levels.start, levels) for levels in alg1_stages]
+        for gradient in p["gradients"]
         for n in p["surfaces"]
         for blk in blocks
     ]
     chains += [
-        [stage(n, "plain", blk, k, steps) for k, steps in enumerate(plain_stages)]
+        [stage(n, "plain", gradient, blk, k, steps) for k, steps in enumerate(plain_stages)]
+        for gradient in p["gradients"]
         for n in p["surfaces"]
         for blk in blocks
     ]
@@ -552,19 +573,19 @@ def _alg1_run(p: dict, ctx: Context) -> Result:
     for name in p["surfaces"]:
         surface = fs.SURFACES[name]
         ends = {"random": start[name]}
-        for what in ("plain", "alg1"):
-            ends[what] = np.concatenate([x[name, what, blk.start] for blk in blocks])
+        for k in keys[1:]:
+            ends[k] = np.concatenate([x[name, k, blk.start] for blk in blocks])
         stable = {k: _stable(surface, end, p["mu_end"], ctx) for k, end in ends.items()}
         for run in range(p["runs"]):
             rows = slice(run * triples, (run + 1) * triples)
             for k in ends:
                 pct[name, k].append(100.0 * float(np.mean(stable[k][rows])))
-            for what in ("plain", "alg1"):
-                arrays[f"{name}_{run}_{what}_end"] = ends[what][rows]
+            for k in keys[1:]:
+                arrays[f"{name}_{run}_{k}_end"] = ends[k][rows]
     numbers: dict = {}
     for name in p["surfaces"]:
         numbers[name] = {}
-        for k in ("random", "plain", "alg1"):
+        for k in keys:
             v = np.array(pct[name, k])
             numbers[name][k] = {
                 "runs": v.tolist(),
@@ -579,26 +600,32 @@ def _alg1_report(p: dict, r: Result, ctx: Context) -> str:
     from fgrasp.plotting.synthesis import plot_stable_runs
 
     x = r.numbers
+    # The figure shows the first gradient of the list (the exact one by default).
+    shown = p["gradients"][0]
     panels = {
         f"{n}: {math.comb(p['contacts'], 3)} triples per run, % with Q_{p['mu_end']} > 0": {
-            **{k: x[n][k]["runs"] for k in ("random", "plain", "alg1")},
+            "random": x[n]["random"]["runs"],
+            **{k: x[n][_method_key(k, shown)]["runs"] for k in ("plain", "alg1")},
             "paper": PAPER_FIG10[n],
         }
         for n in p["surfaces"]
     }
     fig = plot_stable_runs(panels, ctx.figure("fig10_algorithm1"))
-    label = {
-        "random": "random triples",
-        "plain": f"plain ascent of F_{p['mu_end']} (M = {p['plain_steps']})",
-        "alg1": f"Algorithm 1 (N = {p['N']}, M = {p['M']})",
-    }
+    gradient_label = {"analytic": "exact gradient", "fd": "forward differences"}
+    label = {"random": "random triples"}
+    for gradient in p["gradients"]:
+        how = gradient_label.get(gradient, gradient)
+        label[_method_key("plain", gradient)] = (
+            f"plain ascent of F_{p['mu_end']} (M = {p['plain_steps']}), {how}"
+        )
+        label[_method_key("alg1", gradient)] = f"Algorithm 1 (N = {p['N']}, M = {p['M']}), {how}"
     rows = [
         "| surface | method | paper (range over 10 runs) | ours: min - max (mean) | ours per run |",
         "|---|---|---|---|---|",
     ]
     for n in p["surfaces"]:
-        for k in ("random", "plain", "alg1"):
-            lo, hi = PAPER_FIG10[n][k]
+        for k in label:
+            lo, hi = PAPER_FIG10[n][k.split("_")[0]]
             d = x[n][k]
             rows.append(
                 f"| {n} | {label[k]} | about {lo} - {hi} % | {d['min']:.1f} - {d['max']:.1f} % "
@@ -615,7 +642,10 @@ def _alg1_report(p: dict, r: Result, ctx: Context) -> str:
             f"values, M = {p['M']} "
             f"ascent steps of F_mu each; baseline: {p['plain_steps']} steps on F_{p['mu_end']}; "
             f"both with fixed-length "
-            f"steps delta = {p['delta']} in (u, theta) (see `fgrasp.synthesis`)."
+            f"steps delta = {p['delta']} in (u, theta) (see `fgrasp.synthesis`), each with the "
+            "exact gradient of F_mu (`fgrasp.quality_gradient`, one evaluation per grasp and "
+            f"step) and with forward differences (h = {p['h']:g}, 7 evaluations); the figure "
+            f"shows the {gradient_label.get(shown, shown)}."
             + (
                 " **Reduced sizes (quick scale)**: fewer runs and steps than the paper's 10 runs, "
                 "N = 50, M = 40, "

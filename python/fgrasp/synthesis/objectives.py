@@ -18,13 +18,13 @@ import numpy.typing as npt
 from fgrasp import _validate as v
 from fgrasp.constants import MU, SENSITIVITY_A, SENSITIVITY_B, SENSITIVITY_N
 from fgrasp.contact_surface import ContactSurface, check_surface
-from fgrasp.gradient import quality_gradient
+from fgrasp.gradient import phi_gradient, quality_gradient
 from fgrasp.options import QualityOptions
 from fgrasp.quality import evaluate
 from fgrasp.sensitivity import ALGORITHMS, phi_of
 from fgrasp.synthesis.gradients import check_coordinates, to_local
 
-__all__ = ["F_mu", "H", "SignedQuality", "grasps_at"]
+__all__ = ["F_mu", "H", "SignedQuality", "PhiObjective", "grasps_at"]
 
 
 def grasps_at(surface: ContactSurface, coords: np.ndarray) -> v.GraspBatch:
@@ -76,6 +76,35 @@ class SignedQuality:
         )
         grad = to_local(self.surface, x, g.contacts, g.normals, g.tangents)
         return np.atleast_1d(g.value), grad
+
+
+class PhiObjective:
+    """``H = Phi^n_{a,b,mu}`` as an objective ``(K, m, ...) -> (K,)`` (`H` with fixed
+    arguments), with its exact gradient in local tangent coordinates (`fgrasp.phi_gradient`
+    through the contact frame): 0 on the ``Phi = 0`` plateau and where ``Phi = inf``; at a jump
+    of ``S`` the one of the side the grasp is on."""
+
+    def __init__(self, surface, mu, a, b, n, options: QualityOptions | None, threads) -> None:
+        self.surface, self.mu, self.a, self.b, self.n = surface, mu, a, b, n
+        self.options, self.threads = options or QualityOptions(), threads
+
+    def __call__(self, coords: np.ndarray) -> np.ndarray:
+        return H(
+            self.surface, coords, self.mu, self.a, self.b, self.n,
+            options=self.options, threads=self.threads,
+        )  # fmt: skip
+
+    def value_and_gradient(self, coords: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``Phi`` ``(K,)`` and its gradient ``(K, m, 2)`` in local tangent coordinates."""
+        x = self.surface.canonical(coords)
+        points, normals, tangents = self.surface.contact_frame(x)
+        g = phi_gradient(
+            points, normals, self.mu, self.a, self.b, self.n,
+            edges=self.options.edges, center=self.surface.center_of_mass,
+            torque_scale=self.options.torque_scale, tangents=tangents,
+            method=self.options.method, threads=self.threads,
+        )  # fmt: skip
+        return np.atleast_1d(g.value), to_local(self.surface, x, g.contacts, g.normals, g.tangents)
 
 
 def F_mu(

@@ -3,8 +3,6 @@
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 import numpy.typing as npt
 
@@ -15,7 +13,7 @@ from fgrasp.contact_surface import ContactSurface, check_surface
 from fgrasp.options import QualityOptions
 from fgrasp.synthesis.ascent import AscentResult, ascend_objective, check_ascent, pack, run_ascent
 from fgrasp.synthesis.gradients import check_coordinates
-from fgrasp.synthesis.objectives import H, SignedQuality
+from fgrasp.synthesis.objectives import PhiObjective, SignedQuality
 
 __all__ = ["ascend", "ascend_phi", "friction_schedule", "algorithm1"]
 
@@ -101,8 +99,10 @@ def ascend_phi(
         Of ``Phi``; the paper's 0.6, 0.2, 1.0, 20.
     steps, delta, h, rule, scheme, return_trajectory, return_values, progress
         As in `gradient_ascent`.
-    options, threads, gradient
+    options, threads
         As in `ascend`.
+    gradient : {"analytic", "fd"}
+        The exact gradient of Phi (`fgrasp.phi_gradient`; default) or finite differences.
 
     Returns
     -------
@@ -111,9 +111,7 @@ def ascend_phi(
     surface = check_surface(surface)
     mu = v.friction(mu)
     a, b, n = v.friction_interval(a, b, n)
-    objective = functools.partial(
-        H, surface, mu=mu, a=a, b=b, n=n, options=options, threads=threads
-    )
+    objective = PhiObjective(surface, mu, a, b, n, options, threads)
     settings = (steps, delta, h, rule, scheme, return_trajectory, return_values, progress)
     return ascend_objective(objective, coords, surface, *settings, gradient)
 
