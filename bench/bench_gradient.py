@@ -34,11 +34,12 @@ from fgrasp.synthesis.objectives import SignedQuality
 SURFACE_NAMES = ("bottle", "box")
 
 
-def _best(fn, repeat: int) -> float:
+def _best(repeat: int, fn, *args, **kwargs) -> float:
+    """The least wall time of `repeat` calls of fn(*args, **kwargs)."""
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        fn()
+        fn(*args, **kwargs)
         times.append(time.perf_counter() - t0)
     return min(times)
 
@@ -54,11 +55,11 @@ def per_evaluation(threads, repeat: int) -> dict:
         for mu in (1.0, 0.6, 0.2):
             objective = SignedQuality(s, mu, QualityOptions(), threads)
             g = len(x)
-            signed = _best(lambda: fgrasp.quality(p, n, mu, signed=True, **kw), repeat)
-            grad = _best(lambda: fgrasp.quality_gradient(p, n, mu, **kw), repeat)
-            step_exact = _best(lambda: objective.value_and_gradient(x), repeat)
+            signed = _best(repeat, fgrasp.quality, p, n, mu, signed=True, **kw)
+            grad = _best(repeat, fgrasp.quality_gradient, p, n, mu, **kw)
+            step_exact = _best(repeat, objective.value_and_gradient, x)
             points, _ = stencil(s, x, sy.FD_STEP, "forward")
-            step_fd = _best(lambda: evaluate_points(objective, points), repeat)
+            step_fd = _best(repeat, evaluate_points, objective, points)
             value = fgrasp.quality(p, n, mu, signed=True, **kw)
             out[f"{name} mu={mu}"] = {
                 "grasps": g,
@@ -89,13 +90,14 @@ def procedures(threads, runs: int, N: int, M: int, plain_steps: int) -> dict:
             plain = sy.ascend(s, x, 0.2, steps=plain_steps, delta=0.05, threads=threads,
                               gradient=gradient).coords  # fmt: skip
             base = time.perf_counter() - t0
-            stable = [
-                100.0 * float(np.mean(fgrasp.force_closure(
-                    *s.contact_frame(e)[:2], 0.2, center=s.center_of_mass,
-                    tangents=s.contact_frame(e)[2], threads=threads,
-                )))  # fmt: skip
-                for e in (end, plain)
-            ]
+            stable = []
+            for e in (end, plain):
+                points, normals, tangents = s.contact_frame(e)
+                closed = fgrasp.force_closure(
+                    points, normals, 0.2, center=s.center_of_mass, tangents=tangents,
+                    threads=threads,
+                )  # fmt: skip
+                stable.append(100.0 * float(np.mean(closed)))
             out[f"{name} {gradient}"] = {
                 "grasps": len(x),
                 "algorithm1 s": alg1,
