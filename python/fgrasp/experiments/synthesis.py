@@ -60,7 +60,19 @@ def _phi_params(scale: str) -> dict:
         "n": 20,
         "box": 0.025,
         "region": [[0.01, 0.285], [0.01, 0.385]],
+        # Both gradients side by side; Fig. 9 and the figures show the first.
+        "gradients": ["analytic", "fd"],
     }
+
+
+def _phi_key(name: str, gradient: str) -> str:
+    """The result key of one surface and gradient: the surface's name for the exact gradient."""
+    return name if gradient == "analytic" else f"{name}_{gradient}"
+
+
+def _phi_columns(p: dict) -> list[tuple[str, str, str]]:
+    """(key, surface, gradient) of every ascent, gradient-major."""
+    return [(_phi_key(n, g), n, g) for g in p["gradients"] for n in p["surfaces"]]
 
 
 def select_seeds(
@@ -87,7 +99,7 @@ def _phi_run(p: dict, ctx: Context) -> Result:
     stats = ctx.result(STATS)
     numbers: dict = {}
     arrays: dict = {}
-    for name in p["surfaces"]:
+    for key, name, gradient in _phi_columns(p):
         surface = fs.SURFACES[name]
         uv_c, q_c, s_c = (stats.arrays[f"{name}_{k}"] for k in ("uv", "q", "s"))
         triples = fs.all_triples(len(uv_c))
@@ -97,10 +109,10 @@ def _phi_run(p: dict, ctx: Context) -> Result:
         x = uv_c[triples[seeds]]
         parts, values = [x], []
         for start in ctx.progress(
-            range(0, p["steps"], SEGMENT), desc=f"Fig. 7: ascent on Phi, {name}"
+            range(0, p["steps"], SEGMENT), desc=f"Fig. 7: ascent on Phi, {name}, {gradient}"
         ):
 
-            def compute(x=x, start=start, surface=surface):
+            def compute(x=x, start=start, surface=surface, gradient=gradient):
                 r = sy.ascend_phi(
                     surface,
                     x,
@@ -115,11 +127,12 @@ def _phi_run(p: dict, ctx: Context) -> Result:
                     scheme=p["scheme"],
                     return_trajectory=True,
                     return_values=True,
+                    gradient=gradient,
                     **_kw(ctx),
                 )
                 return {"traj": r.trajectory[1:], "values": r.values[:-1]}
 
-            seg = ctx.step(f"{name}-steps-{start}", compute)
+            seg = ctx.step(f"{key}-steps-{start}", compute)
             parts.append(seg["traj"])
             values.append(seg["values"])
             x = seg["traj"][-1]
@@ -129,7 +142,7 @@ def _phi_run(p: dict, ctx: Context) -> Result:
         phi0, phi1 = fgrasp.phi_from(q0, s0), fgrasp.phi_from(q1, s1)
         vals = np.concatenate(values + [phi1[None]])  # (steps + 1, G), Phi along the ascent
         fin = np.isfinite(phi1)
-        numbers[name] = {
+        numbers[key] = {
             "cloud_contacts": int(len(uv_c)),
             "cloud_triples": int(len(q_c)),
             "seeds": int(len(seeds)),
@@ -152,13 +165,13 @@ def _phi_run(p: dict, ctx: Context) -> Result:
         }
         arrays.update(
             {
-                f"{name}_seeds": seeds,
-                f"{name}_traj": traj,
-                f"{name}_values": vals,
-                f"{name}_q0": q0,
-                f"{name}_s0": s0,
-                f"{name}_q1": q1,
-                f"{name}_s1": s1,
+                f"{key}_seeds": seeds,
+                f"{key}_traj": traj,
+                f"{key}_values": vals,
+                f"{key}_q0": q0,
+                f"{key}_s0": s0,
+                f"{key}_q1": q1,
+                f"{key}_s1": s1,
             }
         )
     return Result(numbers, arrays)
@@ -178,18 +191,19 @@ def _phi_report(p: dict, r: Result, ctx: Context) -> str:
     panels, bars = {}, {}
     for name in p["surfaces"]:
         a = r.arrays
-        panels[f"{name}: {x[name]['seeds']} seed grasps"] = {
+        key = _phi_key(name, p["gradients"][0])
+        panels[f"{name}: {x[key]['seeds']} seed grasps"] = {
             "cloud_q": stats.arrays[f"{name}_q"],
             "cloud_s": stats.arrays[f"{name}_s"],
-            "q0": a[f"{name}_q0"],
-            "s0": a[f"{name}_s0"],
-            "q1": a[f"{name}_q1"],
-            "s1": a[f"{name}_s1"],
-            "picked": [fig9_pick(a[f"{name}_s0"])],
+            "q0": a[f"{key}_q0"],
+            "s0": a[f"{key}_s0"],
+            "q1": a[f"{key}_q1"],
+            "s1": a[f"{key}_s1"],
+            "picked": [fig9_pick(a[f"{key}_s0"])],
         }
         bars[name] = (
-            fgrasp.phi_from(a[f"{name}_q0"], a[f"{name}_s0"]),
-            fgrasp.phi_from(a[f"{name}_q1"], a[f"{name}_s1"]),
+            fgrasp.phi_from(a[f"{key}_q0"], a[f"{key}_s0"]),
+            fgrasp.phi_from(a[f"{key}_q1"], a[f"{key}_s1"]),
         )
     f7 = plot_phi_scatter(panels, ctx.figure("fig7_phi_ascent"))
     f8 = plot_phi_bars(bars, ctx.figure("fig8_phi_bars"), paper_band=PAPER_PHI_FINAL)
@@ -197,9 +211,11 @@ def _phi_report(p: dict, r: Result, ctx: Context) -> str:
     def fmt(v):
         return "-" if v is None else f"{v:.3f}"
 
+    columns = _phi_columns(p)
+    how = {"analytic": "exact gradient", "fd": "differences"}
     rows = [
-        "| | paper | " + " | ".join(p["surfaces"]) + " |",
-        "|---|---|" + "---|" * len(p["surfaces"]),
+        "| | paper | " + " | ".join(f"{n}, {how.get(g, g)}" for _, n, g in columns) + " |",
+        "|---|---|" + "---|" * len(columns),
     ]
     table = [
         (
@@ -242,22 +258,25 @@ def _phi_report(p: dict, r: Result, ctx: Context) -> str:
     ]
     for label, paper, cell in table:
         rows.append(
-            f"| {label} | {paper} | " + " | ".join(cell(x[n]) for n in p["surfaces"]) + " |"
+            f"| {label} | {paper} | " + " | ".join(cell(x[k]) for k, _, _ in columns) + " |"
         )
+    first = x[_phi_key(p["surfaces"][0], p["gradients"][0])]
+    last = x[_phi_key(p["surfaces"][-1], p["gradients"][0])]
     return "\n".join(
         [
             f"Seeds: one triple per non-empty {p['box']} x {p['box']} box of [{p['region'][0][0]}, "
             f"{p['region'][0][1]}] x [{p['region'][1][0]}, {p['region'][1][1]}] in (Q_0.6, S), "
             f"drawn at random "
-            f"within the box, from the {x[p['surfaces'][0]]['cloud_triples']} triples of "
-            f"{x[p['surfaces'][0]]['cloud_contacts']} contacts "
+            f"within the box, from the {first['cloud_triples']} triples of "
+            f"{first['cloud_contacts']} contacts "
             f"of `{STATS}` (the grey cloud, the same as Fig. 6). Then {p['steps']} steps of "
             f"fixed-length "
             f"gradient ascent on H = Phi^{p['n']}_{{{p['a']},{p['b']},{p['mu']}}}: each step moves "
             f"the grasp by "
-            f"delta = {p['delta']} in (u, theta) coordinates along the {p['scheme']}-difference "
-            f"gradient "
-            f"(h = {p['h']:g}), u clipped to [0, 1], theta wrapped (see `fgrasp.synthesis`).",
+            f"delta = {p['delta']} in (u, theta) coordinates along the gradient, u clipped to "
+            "[0, 1], theta wrapped (see `fgrasp.synthesis`), once with the exact gradient of Phi "
+            f"(`fgrasp.phi_gradient`) and once with {p['scheme']} differences (h = {p['h']:g}); "
+            "the figures show the first.",
             "",
             f"![Fig. 7](figures/{f7.name})",
             "",
@@ -279,8 +298,8 @@ def _phi_report(p: dict, r: Result, ctx: Context) -> str:
             "`fgrasp.synthesis.ascend_phi`). "
             f"The paper remarks that the final Phi seems bounded by similar values on both "
             f"surfaces; ours are "
-            f"too: largest final Phi {fmt(x[p['surfaces'][0]]['phi_after_max'])} and "
-            f"{fmt(x[p['surfaces'][-1]]['phi_after_max'])} against the paper's about 0.62. Our "
+            f"too: largest final Phi {fmt(first['phi_after_max'])} and "
+            f"{fmt(last['phi_after_max'])} against the paper's about 0.62. Our "
             f"lowest final "
             "values lie below the paper's 0.4 where a seed starts far from any good grasp: with "
             "steps of "
@@ -316,15 +335,16 @@ def _traj_run(p: dict, ctx: Context) -> Result:
     numbers, arrays = {}, {"mus": np.array(p["mus"])}
     for name in pa["surfaces"]:
         surface = fs.SURFACES[name]
-        i = fig9_pick(ascent.arrays[f"{name}_s0"])
-        traj = ascent.arrays[f"{name}_traj"][:, i]
+        key = _phi_key(name, pa["gradients"][0])  # the ascent the figures show
+        i = fig9_pick(ascent.arrays[f"{key}_s0"])
+        traj = ascent.arrays[f"{key}_traj"][:, i]
         curves = []
         for g in (traj[0], traj[-1]):
             kw = dict(center=surface.center_of_mass, tangents=surface.cone_tangent(g), **_kw(ctx))
             curves.append(
                 np.asarray(fgrasp.quality(surface.point(g), surface.normal(g), p["mus"], **kw))
             )
-        vals = ascent.arrays[f"{name}_values"][:, i]
+        vals = ascent.arrays[f"{key}_values"][:, i]
         first = [
             float(np.array(p["mus"])[np.argmax(c > 0)]) if np.any(c > 0) else None for c in curves
         ]
@@ -332,10 +352,10 @@ def _traj_run(p: dict, ctx: Context) -> Result:
             "seed": i,
             "phi_before": float(vals[0]),
             "phi_after": float(vals[-1]),
-            "q0.6_before": float(ascent.arrays[f"{name}_q0"][i]),
-            "q0.6_after": float(ascent.arrays[f"{name}_q1"][i]),
-            "s_before": float(ascent.arrays[f"{name}_s0"][i]),
-            "s_after": float(ascent.arrays[f"{name}_s1"][i]),
+            "q0.6_before": float(ascent.arrays[f"{key}_q0"][i]),
+            "q0.6_after": float(ascent.arrays[f"{key}_q1"][i]),
+            "s_before": float(ascent.arrays[f"{key}_s0"][i]),
+            "s_after": float(ascent.arrays[f"{key}_s1"][i]),
             "first_stable_mu_before": first[0],
             "first_stable_mu_after": first[1],
             "q_at_0.2": [float(c[0]) for c in curves],
