@@ -33,7 +33,19 @@ constexpr double kOnFacetRel = 1e-10;
 Eigen::VectorXd affine_weights(const Wrenches& w, const std::vector<Index>& on,
                                const Vec6& target) {
   const Index k = static_cast<Index>(on.size());
-  Eigen::MatrixXd a(7, k);
+  // Up to 64 points on the plane without allocating (facets rarely hold more).
+  Eigen::Matrix<double, 7, Eigen::Dynamic, 0, 7, 64> a(7, k);
+  if (k > 64) {
+    Eigen::MatrixXd big(7, k);
+    for (Index c = 0; c < k; ++c) {
+      big.col(c).head<6>() = w.row(on[static_cast<size_t>(c)]).transpose();
+      big(6, c) = 1.0;
+    }
+    Eigen::Matrix<double, 7, 1> rhs;
+    rhs.head<6>() = target;
+    rhs(6) = 1.0;
+    return big.completeOrthogonalDecomposition().solve(rhs);
+  }
   for (Index c = 0; c < k; ++c) {
     a.col(c).head<6>() = w.row(on[static_cast<size_t>(c)]).transpose();
     a(6, c) = 1.0;
@@ -47,12 +59,14 @@ Eigen::VectorXd affine_weights(const Wrenches& w, const std::vector<Index>& on,
 // The hyperplane through six rows, oriented with all of W beneath it: false if they do not span
 // one. lambda is the mean offset of the six.
 bool plane_through(const Wrenches& w, const std::array<int, 6>& rows, Vec6& a, double& lambda) {
-  Eigen::MatrixXd edges(5, 6);
+  // The five edges and a zero row: fixed sizes, no allocation; the normal spans the kernel.
+  Eigen::Matrix<double, 6, 6> edges = Eigen::Matrix<double, 6, 6>::Zero();
   const Vec6 origin = w.row(rows[0]).transpose();
   for (int k = 1; k < 6; ++k)
     edges.row(k - 1) = w.row(rows[static_cast<size_t>(k)]) - origin.transpose();
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(edges, Eigen::ComputeFullV);
-  if (!(svd.singularValues()(4) > 1e-12 * std::max(1.0, svd.singularValues()(0)))) return false;
+  const Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>> svd(edges, Eigen::ComputeFullV);
+  const Vec6 sigma = svd.singularValues();
+  if (!(sigma(4) > 1e-12 * std::max(1.0, sigma(0)))) return false;
   a = svd.matrixV().col(5).normalized();
   double mean = 0.0;
   for (int r : rows) mean += w.row(r).dot(a.transpose());
