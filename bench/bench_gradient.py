@@ -25,6 +25,7 @@ import time
 import numpy as np
 
 import fgrasp
+from fgrasp import _core
 from fgrasp import synthesis as sy
 from fgrasp.options import QualityOptions
 from fgrasp.surfaces import SURFACES, all_triples
@@ -71,6 +72,33 @@ def per_evaluation(threads, repeat: int) -> dict:
                 "exact step us/grasp": 1e6 * step_exact / g,
                 "fd step (7 evaluations) us/grasp": 1e6 * step_fd / g,
                 "fd step / exact step": step_fd / step_exact,
+            }
+    return out
+
+
+def core_ratio(repeat: int) -> dict:
+    """The core calls alone on one thread, baseline and candidate interleaved so that a loaded
+    machine slows both alike: the median of the per-pair ratios, and each call's least time."""
+    out = {}
+    for name in SURFACE_NAMES:
+        s = SURFACES[name]
+        uv, _, _ = s.sample(30, seed=11)
+        p, n, t = (np.ascontiguousarray(a) for a in s.contact_frame(uv[all_triples(30)]))
+        z = np.asarray(s.center_of_mass, dtype=float)[None]
+        for mu in (1.0, 0.6, 0.2):
+            signed, grad = [], []
+            for _ in range(repeat):
+                t0 = time.perf_counter()
+                _core.quality_batch(p, n, [mu], z, t, 8, 1.0, "signed", "auto", False, 1, 1)
+                signed.append(time.perf_counter() - t0)
+                t0 = time.perf_counter()
+                _core.gradient_batch(p, n, [mu], z, t, 8, 1.0, "auto", 1)
+                grad.append(time.perf_counter() - t0)
+            ratio = np.array(grad) / np.array(signed)
+            out[f"{name} mu={mu}"] = {
+                "signed us/grasp": 1e6 * min(signed) / len(p),
+                "gradient us/grasp": 1e6 * min(grad) / len(p),
+                "median ratio": float(np.median(ratio)),
             }
     return out
 
@@ -128,6 +156,7 @@ def main() -> None:
     result = {
         "threads": a.threads or os.cpu_count(),
         "load average": os.getloadavg(),
+        "core, one thread, interleaved": core_ratio(2 * a.repeat + 1),
         "per evaluation": per_evaluation(a.threads, a.repeat),
     }
     if not a.skip_procedures:
