@@ -60,7 +60,19 @@ def _phi_params(scale: str) -> dict:
         "n": 20,
         "box": 0.025,
         "region": [[0.01, 0.285], [0.01, 0.385]],
+        # Both gradients side by side; Fig. 9 and the figures show the first.
+        "gradients": ["analytic", "fd"],
     }
+
+
+def _phi_key(name: str, gradient: str) -> str:
+    """The result key of one surface and gradient: the surface's name for the exact gradient."""
+    return name if gradient == "analytic" else f"{name}_{gradient}"
+
+
+def _phi_columns(p: dict) -> list[tuple[str, str, str]]:
+    """(key, surface, gradient) of every ascent, gradient-major."""
+    return [(_phi_key(n, g), n, g) for g in p["gradients"] for n in p["surfaces"]]
 
 
 def select_seeds(
@@ -87,7 +99,7 @@ def _phi_run(p: dict, ctx: Context) -> Result:
     stats = ctx.result(STATS)
     numbers: dict = {}
     arrays: dict = {}
-    for name in p["surfaces"]:
+    for key, name, gradient in _phi_columns(p):
         surface = fs.SURFACES[name]
         uv_c, q_c, s_c = (stats.arrays[f"{name}_{k}"] for k in ("uv", "q", "s"))
         triples = fs.all_triples(len(uv_c))
@@ -97,10 +109,10 @@ def _phi_run(p: dict, ctx: Context) -> Result:
         x = uv_c[triples[seeds]]
         parts, values = [x], []
         for start in ctx.progress(
-            range(0, p["steps"], SEGMENT), desc=f"Fig. 7: ascent on Phi, {name}"
+            range(0, p["steps"], SEGMENT), desc=f"Fig. 7: ascent on Phi, {name}, {gradient}"
         ):
 
-            def compute(x=x, start=start, surface=surface):
+            def compute(x=x, start=start, surface=surface, gradient=gradient):
                 r = sy.ascend_phi(
                     surface,
                     x,
@@ -115,11 +127,12 @@ def _phi_run(p: dict, ctx: Context) -> Result:
                     scheme=p["scheme"],
                     return_trajectory=True,
                     return_values=True,
+                    gradient=gradient,
                     **_kw(ctx),
                 )
                 return {"traj": r.trajectory[1:], "values": r.values[:-1]}
 
-            seg = ctx.step(f"{name}-steps-{start}", compute)
+            seg = ctx.step(f"{key}-steps-{start}", compute)
             parts.append(seg["traj"])
             values.append(seg["values"])
             x = seg["traj"][-1]
@@ -129,7 +142,7 @@ def _phi_run(p: dict, ctx: Context) -> Result:
         phi0, phi1 = fgrasp.phi_from(q0, s0), fgrasp.phi_from(q1, s1)
         vals = np.concatenate(values + [phi1[None]])  # (steps + 1, G), Phi along the ascent
         fin = np.isfinite(phi1)
-        numbers[name] = {
+        numbers[key] = {
             "cloud_contacts": int(len(uv_c)),
             "cloud_triples": int(len(q_c)),
             "seeds": int(len(seeds)),
@@ -152,13 +165,13 @@ def _phi_run(p: dict, ctx: Context) -> Result:
         }
         arrays.update(
             {
-                f"{name}_seeds": seeds,
-                f"{name}_traj": traj,
-                f"{name}_values": vals,
-                f"{name}_q0": q0,
-                f"{name}_s0": s0,
-                f"{name}_q1": q1,
-                f"{name}_s1": s1,
+                f"{key}_seeds": seeds,
+                f"{key}_traj": traj,
+                f"{key}_values": vals,
+                f"{key}_q0": q0,
+                f"{key}_s0": s0,
+                f"{key}_q1": q1,
+                f"{key}_s1": s1,
             }
         )
     return Result(numbers, arrays)
@@ -178,18 +191,19 @@ def _phi_report(p: dict, r: Result, ctx: Context) -> str:
     panels, bars = {}, {}
     for name in p["surfaces"]:
         a = r.arrays
-        panels[f"{name}: {x[name]['seeds']} seed grasps"] = {
+        key = _phi_key(name, p["gradients"][0])
+        panels[f"{name}: {x[key]['seeds']} seed grasps"] = {
             "cloud_q": stats.arrays[f"{name}_q"],
             "cloud_s": stats.arrays[f"{name}_s"],
-            "q0": a[f"{name}_q0"],
-            "s0": a[f"{name}_s0"],
-            "q1": a[f"{name}_q1"],
-            "s1": a[f"{name}_s1"],
-            "picked": [fig9_pick(a[f"{name}_s0"])],
+            "q0": a[f"{key}_q0"],
+            "s0": a[f"{key}_s0"],
+            "q1": a[f"{key}_q1"],
+            "s1": a[f"{key}_s1"],
+            "picked": [fig9_pick(a[f"{key}_s0"])],
         }
         bars[name] = (
-            fgrasp.phi_from(a[f"{name}_q0"], a[f"{name}_s0"]),
-            fgrasp.phi_from(a[f"{name}_q1"], a[f"{name}_s1"]),
+            fgrasp.phi_from(a[f"{key}_q0"], a[f"{key}_s0"]),
+            fgrasp.phi_from(a[f"{key}_q1"], a[f"{key}_s1"]),
         )
     f7 = plot_phi_scatter(panels, ctx.figure("fig7_phi_ascent"))
     f8 = plot_phi_bars(bars, ctx.figure("fig8_phi_bars"), paper_band=PAPER_PHI_FINAL)
@@ -197,9 +211,11 @@ def _phi_report(p: dict, r: Result, ctx: Context) -> str:
     def fmt(v):
         return "-" if v is None else f"{v:.3f}"
 
+    columns = _phi_columns(p)
+    how = {"analytic": "exact gradient", "fd": "differences"}
     rows = [
-        "| | paper | " + " | ".join(p["surfaces"]) + " |",
-        "|---|---|" + "---|" * len(p["surfaces"]),
+        "| | paper | " + " | ".join(f"{n}, {how.get(g, g)}" for _, n, g in columns) + " |",
+        "|---|---|" + "---|" * len(columns),
     ]
     table = [
         (
@@ -242,22 +258,25 @@ def _phi_report(p: dict, r: Result, ctx: Context) -> str:
     ]
     for label, paper, cell in table:
         rows.append(
-            f"| {label} | {paper} | " + " | ".join(cell(x[n]) for n in p["surfaces"]) + " |"
+            f"| {label} | {paper} | " + " | ".join(cell(x[k]) for k, _, _ in columns) + " |"
         )
+    first = x[_phi_key(p["surfaces"][0], p["gradients"][0])]
+    last = x[_phi_key(p["surfaces"][-1], p["gradients"][0])]
     return "\n".join(
         [
             f"Seeds: one triple per non-empty {p['box']} x {p['box']} box of [{p['region'][0][0]}, "
             f"{p['region'][0][1]}] x [{p['region'][1][0]}, {p['region'][1][1]}] in (Q_0.6, S), "
             f"drawn at random "
-            f"within the box, from the {x[p['surfaces'][0]]['cloud_triples']} triples of "
-            f"{x[p['surfaces'][0]]['cloud_contacts']} contacts "
+            f"within the box, from the {first['cloud_triples']} triples of "
+            f"{first['cloud_contacts']} contacts "
             f"of `{STATS}` (the grey cloud, the same as Fig. 6). Then {p['steps']} steps of "
             f"fixed-length "
             f"gradient ascent on H = Phi^{p['n']}_{{{p['a']},{p['b']},{p['mu']}}}: each step moves "
             f"the grasp by "
-            f"delta = {p['delta']} in (u, theta) coordinates along the {p['scheme']}-difference "
-            f"gradient "
-            f"(h = {p['h']:g}), u clipped to [0, 1], theta wrapped (see `fgrasp.synthesis`).",
+            f"delta = {p['delta']} in (u, theta) coordinates along the gradient, u clipped to "
+            "[0, 1], theta wrapped (see `fgrasp.synthesis`), once with the exact gradient of Phi "
+            f"(`fgrasp.phi_gradient`) and once with {p['scheme']} differences (h = {p['h']:g}); "
+            "the figures show the first.",
             "",
             f"![Fig. 7](figures/{f7.name})",
             "",
@@ -279,8 +298,8 @@ def _phi_report(p: dict, r: Result, ctx: Context) -> str:
             "`fgrasp.synthesis.ascend_phi`). "
             f"The paper remarks that the final Phi seems bounded by similar values on both "
             f"surfaces; ours are "
-            f"too: largest final Phi {fmt(x[p['surfaces'][0]]['phi_after_max'])} and "
-            f"{fmt(x[p['surfaces'][-1]]['phi_after_max'])} against the paper's about 0.62. Our "
+            f"too: largest final Phi {fmt(first['phi_after_max'])} and "
+            f"{fmt(last['phi_after_max'])} against the paper's about 0.62. Our "
             f"lowest final "
             "values lie below the paper's 0.4 where a seed starts far from any good grasp: with "
             "steps of "
@@ -316,15 +335,16 @@ def _traj_run(p: dict, ctx: Context) -> Result:
     numbers, arrays = {}, {"mus": np.array(p["mus"])}
     for name in pa["surfaces"]:
         surface = fs.SURFACES[name]
-        i = fig9_pick(ascent.arrays[f"{name}_s0"])
-        traj = ascent.arrays[f"{name}_traj"][:, i]
+        key = _phi_key(name, pa["gradients"][0])  # the ascent the figures show
+        i = fig9_pick(ascent.arrays[f"{key}_s0"])
+        traj = ascent.arrays[f"{key}_traj"][:, i]
         curves = []
         for g in (traj[0], traj[-1]):
             kw = dict(center=surface.center_of_mass, tangents=surface.cone_tangent(g), **_kw(ctx))
             curves.append(
                 np.asarray(fgrasp.quality(surface.point(g), surface.normal(g), p["mus"], **kw))
             )
-        vals = ascent.arrays[f"{name}_values"][:, i]
+        vals = ascent.arrays[f"{key}_values"][:, i]
         first = [
             float(np.array(p["mus"])[np.argmax(c > 0)]) if np.any(c > 0) else None for c in curves
         ]
@@ -332,10 +352,10 @@ def _traj_run(p: dict, ctx: Context) -> Result:
             "seed": i,
             "phi_before": float(vals[0]),
             "phi_after": float(vals[-1]),
-            "q0.6_before": float(ascent.arrays[f"{name}_q0"][i]),
-            "q0.6_after": float(ascent.arrays[f"{name}_q1"][i]),
-            "s_before": float(ascent.arrays[f"{name}_s0"][i]),
-            "s_after": float(ascent.arrays[f"{name}_s1"][i]),
+            "q0.6_before": float(ascent.arrays[f"{key}_q0"][i]),
+            "q0.6_after": float(ascent.arrays[f"{key}_q1"][i]),
+            "s_before": float(ascent.arrays[f"{key}_s0"][i]),
+            "s_after": float(ascent.arrays[f"{key}_s1"][i]),
             "first_stable_mu_before": first[0],
             "first_stable_mu_after": first[1],
             "q_at_0.2": [float(c[0]) for c in curves],
@@ -445,7 +465,14 @@ def _alg1_params(scale: str) -> dict:
         "h": sy.FD_STEP,
         "scheme": "forward",
         "rule": "normalized",
+        # Both gradients side by side: the exact one (the default) and the forward differences.
+        "gradients": ["analytic", "fd"],
     }
+
+
+def _method_key(what: str, gradient: str) -> str:
+    """``plain`` / ``alg1`` for the default analytic gradient, ``plain_fd`` / ``alg1_fd`` else."""
+    return what if gradient == "analytic" else f"{what}_{gradient}"
 
 
 def _stable(surface, uv, mu, ctx) -> np.ndarray:
@@ -472,7 +499,11 @@ _FIG10_BLOCK = 5
 
 def _alg1_run(p: dict, ctx: Context) -> Result:
     common = dict(delta=p["delta"], h=p["h"], rule=p["rule"], scheme=p["scheme"])
-    pct = {(n, k): [] for n in p["surfaces"] for k in ("random", "plain", "alg1")}
+    methods = [
+        (what, gradient) for gradient in p["gradients"] for what in ("alg1", "plain")
+    ]  # fmt: skip
+    keys = ["random"] + [_method_key(*m) for m in methods]
+    pct = {(n, k): [] for n in p["surfaces"] for k in keys}
     arrays: dict = {}
     triples = math.comb(p["contacts"], 3)
     # The runs of a surface ascend in batches of _FIG10_BLOCK runs (the grasps are independent:
@@ -495,23 +526,30 @@ def _alg1_run(p: dict, ctx: Context) -> Result:
     blocks = [range(a, min(a + _FIG10_BLOCK, p["runs"])) for a in range(0, p["runs"], _FIG10_BLOCK)]
     # The current iterate of each chain: (surface, method, first run of the block) -> (G, 3, 2).
     x = {
-        (n, what, blk.start): start[n][blk.start * triples : blk.stop * triples]
+        (n, _method_key(*m), blk.start): start[n][blk.start * triples : blk.stop * triples]
         for n in p["surfaces"]
-        for what in ("plain", "alg1")
+        for m in methods
         for blk in blocks
     }
 
-    def stage(name, what, block, key, arg):
+    def stage(name, what, gradient, block, key, arg):
         surface = fs.SURFACES[name]
+        method = _method_key(what, gradient)
 
         def run(threads):
-            here = x[name, what, block.start]
+            here = x[name, method, block.start]
             if what == "plain":
 
                 def compute():
                     return {
                         "x": sy.ascend(
-                            surface, here, p["mu_end"], steps=arg, threads=threads, **common
+                            surface,
+                            here,
+                            p["mu_end"],
+                            steps=arg,
+                            threads=threads,
+                            gradient=gradient,
+                            **common,
                         ).coords
                     }
             else:
@@ -527,24 +565,27 @@ def _alg1_run(p: dict, ctx: Context) -> Result:
                             M=p["M"],
                             levels=arg,
                             threads=threads,
+                            gradient=gradient,
                             **common,
                         ).coords
                     }
 
-            x[name, what, block.start] = ctx.step(
-                f"{name}-{what}-runs{block.start}-{key}", compute
+            x[name, method, block.start] = ctx.step(
+                f"{name}-{what}-{gradient}-runs{block.start}-{key}", compute
             )["x"]
 
         return run
 
     # The long chains first, so that the short ones fill the cores at the end.
     chains = [
-        [stage(n, "alg1", blk, levels.start, levels) for levels in alg1_stages]
+        [stage(n, "alg1", gradient, blk, levels.start, levels) for levels in alg1_stages]
+        for gradient in p["gradients"]
         for n in p["surfaces"]
         for blk in blocks
     ]
     chains += [
-        [stage(n, "plain", blk, k, steps) for k, steps in enumerate(plain_stages)]
+        [stage(n, "plain", gradient, blk, k, steps) for k, steps in enumerate(plain_stages)]
+        for gradient in p["gradients"]
         for n in p["surfaces"]
         for blk in blocks
     ]
@@ -552,19 +593,19 @@ def _alg1_run(p: dict, ctx: Context) -> Result:
     for name in p["surfaces"]:
         surface = fs.SURFACES[name]
         ends = {"random": start[name]}
-        for what in ("plain", "alg1"):
-            ends[what] = np.concatenate([x[name, what, blk.start] for blk in blocks])
+        for k in keys[1:]:
+            ends[k] = np.concatenate([x[name, k, blk.start] for blk in blocks])
         stable = {k: _stable(surface, end, p["mu_end"], ctx) for k, end in ends.items()}
         for run in range(p["runs"]):
             rows = slice(run * triples, (run + 1) * triples)
             for k in ends:
                 pct[name, k].append(100.0 * float(np.mean(stable[k][rows])))
-            for what in ("plain", "alg1"):
-                arrays[f"{name}_{run}_{what}_end"] = ends[what][rows]
+            for k in keys[1:]:
+                arrays[f"{name}_{run}_{k}_end"] = ends[k][rows]
     numbers: dict = {}
     for name in p["surfaces"]:
         numbers[name] = {}
-        for k in ("random", "plain", "alg1"):
+        for k in keys:
             v = np.array(pct[name, k])
             numbers[name][k] = {
                 "runs": v.tolist(),
@@ -579,26 +620,32 @@ def _alg1_report(p: dict, r: Result, ctx: Context) -> str:
     from fgrasp.plotting.synthesis import plot_stable_runs
 
     x = r.numbers
+    # The figure shows the first gradient of the list (the exact one by default).
+    shown = p["gradients"][0]
     panels = {
         f"{n}: {math.comb(p['contacts'], 3)} triples per run, % with Q_{p['mu_end']} > 0": {
-            **{k: x[n][k]["runs"] for k in ("random", "plain", "alg1")},
+            "random": x[n]["random"]["runs"],
+            **{k: x[n][_method_key(k, shown)]["runs"] for k in ("plain", "alg1")},
             "paper": PAPER_FIG10[n],
         }
         for n in p["surfaces"]
     }
     fig = plot_stable_runs(panels, ctx.figure("fig10_algorithm1"))
-    label = {
-        "random": "random triples",
-        "plain": f"plain ascent of F_{p['mu_end']} (M = {p['plain_steps']})",
-        "alg1": f"Algorithm 1 (N = {p['N']}, M = {p['M']})",
-    }
+    gradient_label = {"analytic": "exact gradient", "fd": "forward differences"}
+    label = {"random": "random triples"}
+    for gradient in p["gradients"]:
+        how = gradient_label.get(gradient, gradient)
+        label[_method_key("plain", gradient)] = (
+            f"plain ascent of F_{p['mu_end']} (M = {p['plain_steps']}), {how}"
+        )
+        label[_method_key("alg1", gradient)] = f"Algorithm 1 (N = {p['N']}, M = {p['M']}), {how}"
     rows = [
         "| surface | method | paper (range over 10 runs) | ours: min - max (mean) | ours per run |",
         "|---|---|---|---|---|",
     ]
     for n in p["surfaces"]:
-        for k in ("random", "plain", "alg1"):
-            lo, hi = PAPER_FIG10[n][k]
+        for k in label:
+            lo, hi = PAPER_FIG10[n][k.split("_")[0]]
             d = x[n][k]
             rows.append(
                 f"| {n} | {label[k]} | about {lo} - {hi} % | {d['min']:.1f} - {d['max']:.1f} % "
@@ -615,7 +662,10 @@ def _alg1_report(p: dict, r: Result, ctx: Context) -> str:
             f"values, M = {p['M']} "
             f"ascent steps of F_mu each; baseline: {p['plain_steps']} steps on F_{p['mu_end']}; "
             f"both with fixed-length "
-            f"steps delta = {p['delta']} in (u, theta) (see `fgrasp.synthesis`)."
+            f"steps delta = {p['delta']} in (u, theta) (see `fgrasp.synthesis`), each with the "
+            "exact gradient of F_mu (`fgrasp.quality_gradient`, one evaluation per grasp and "
+            f"step) and with forward differences (h = {p['h']:g}, 7 evaluations); the figure "
+            f"shows the {gradient_label.get(shown, shown)}."
             + (
                 " **Reduced sizes (quick scale)**: fewer runs and steps than the paper's 10 runs, "
                 "N = 50, M = 40, "

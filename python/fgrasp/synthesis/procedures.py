@@ -3,8 +3,6 @@
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 import numpy.typing as npt
 
@@ -15,7 +13,7 @@ from fgrasp.contact_surface import ContactSurface, check_surface
 from fgrasp.options import QualityOptions
 from fgrasp.synthesis.ascent import AscentResult, ascend_objective, check_ascent, pack, run_ascent
 from fgrasp.synthesis.gradients import check_coordinates
-from fgrasp.synthesis.objectives import H, SignedQuality
+from fgrasp.synthesis.objectives import PhiObjective, SignedQuality
 
 __all__ = ["ascend", "ascend_phi", "friction_schedule", "algorithm1"]
 
@@ -35,6 +33,7 @@ def ascend(
     progress: bool | str = False,
     options: QualityOptions | None = None,
     threads: int | None = None,
+    gradient: str = "analytic",
 ) -> AscentResult:
     """Plain gradient ascent of ``F_mu`` (Sec. IV-E's baseline: ``F_0.2``, 200 steps of 0.05).
 
@@ -51,6 +50,9 @@ def ascend(
         Cone edges, torque scale and quality method.
     threads : int, optional
         OpenMP threads.
+    gradient : {"analytic", "fd"}
+        The exact gradient of ``F_mu`` (`fgrasp.quality_gradient`, one evaluation per grasp and
+        step; default) or the finite differences of ``h`` and ``scheme``.
 
     Returns
     -------
@@ -59,7 +61,7 @@ def ascend(
     surface = check_surface(surface)
     objective = SignedQuality(surface, v.friction(mu), options or QualityOptions(), threads)
     settings = (steps, delta, h, rule, scheme, return_trajectory, return_values, progress)
-    return ascend_objective(objective, coords, surface, *settings)
+    return ascend_objective(objective, coords, surface, *settings, gradient)
 
 
 def ascend_phi(
@@ -80,6 +82,7 @@ def ascend_phi(
     progress: bool | str = False,
     options: QualityOptions | None = None,
     threads: int | None = None,
+    gradient: str = "analytic",
 ) -> AscentResult:
     """Fixed-step gradient ascent of ``H^n_{a,b,mu}`` = ``Phi`` (Sec. IV-D, Figs. 7-9).
 
@@ -98,6 +101,8 @@ def ascend_phi(
         As in `gradient_ascent`.
     options, threads
         As in `ascend`.
+    gradient : {"analytic", "fd"}
+        The exact gradient of Phi (`fgrasp.phi_gradient`; default) or finite differences.
 
     Returns
     -------
@@ -106,11 +111,9 @@ def ascend_phi(
     surface = check_surface(surface)
     mu = v.friction(mu)
     a, b, n = v.friction_interval(a, b, n)
-    objective = functools.partial(
-        H, surface, mu=mu, a=a, b=b, n=n, options=options, threads=threads
-    )
+    objective = PhiObjective(surface, mu, a, b, n, options, threads)
     settings = (steps, delta, h, rule, scheme, return_trajectory, return_values, progress)
-    return ascend_objective(objective, coords, surface, *settings)
+    return ascend_objective(objective, coords, surface, *settings, gradient)
 
 
 def friction_schedule(mu_start: float = 1.0, mu_end: float = 0.2, N: int = 50) -> np.ndarray:
@@ -147,6 +150,7 @@ def algorithm1(
     progress: bool | str = False,
     options: QualityOptions | None = None,
     threads: int | None = None,
+    gradient: str = "analytic",
 ) -> AscentResult:
     """Algorithm 1 (Sec. III-C): ascent of ``F_mu`` while ``mu`` descends to ``mu_end``.
 
@@ -177,7 +181,7 @@ def algorithm1(
     return_values : bool
         Keep ``F_mu`` at each iterate, with the ``mu`` of the step that starts there (the last
         row: ``F_mu_end`` of the result).
-    options, threads
+    options, threads, gradient
         As in `ascend`.
 
     Returns
@@ -186,7 +190,7 @@ def algorithm1(
     """
     surface = check_surface(surface)
     mus = friction_schedule(mu_start, mu_end, N)
-    M, delta, h = check_ascent(M, delta, h, rule, scheme, "M")
+    M, delta, h = check_ascent(M, delta, h, rule, scheme, "M", gradient)
     x = check_coordinates(surface, coords)
     options = options or QualityOptions()
     if levels is None:
@@ -206,7 +210,9 @@ def algorithm1(
         for i in levels:
             objective = SignedQuality(surface, float(mus[i]), options, threads)
             stage = [] if values is not None else None
-            x = run_ascent(surface, objective, x, M, delta, h, rule, scheme, trajectory, stage, bar)
+            x = run_ascent(
+                surface, objective, x, M, delta, h, rule, scheme, trajectory, stage, bar, gradient
+            )
             if values is not None:
                 # Rows at the iterates of this stage, under its mu; the stage's last row (its end
                 # point) is the next stage's first, so only the final stage keeps it.
