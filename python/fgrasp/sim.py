@@ -13,7 +13,7 @@ import math
 import os
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, fields, replace
-from multiprocessing import get_context
+from multiprocessing import get_all_start_methods, get_context
 
 import numpy as np
 import numpy.typing as npt
@@ -77,6 +77,14 @@ class SimSettings:
         fgrasp's torque scale of the wrenches the disturbance directions are written in.
     random_directions : int
         Random unit wrench directions added to the 12 signed axis directions.
+    early_stop : bool
+        End a disturbance early, after 0.1 s, once the object moves so slowly that at that
+        speed it would drift less than ``rest_fraction`` of both thresholds in the time left.
+        A held grasp comes to rest within the contact model's time constant; one that slips
+        keeps moving (the disturbance does not let up), so this saves time without changing
+        answers (the experiment checks it on a sample).
+    rest_fraction : float
+        See ``early_stop``.
     mu_max : float
         Upper end of the search: a grasp that does not hold at ``mu_max`` gets ``inf``.
     mu_min : float
@@ -115,6 +123,8 @@ class SimSettings:
     disturbance: float = 0.003
     torque_scale: float = TORQUE_SCALE
     random_directions: int = 4
+    early_stop: bool = True
+    rest_fraction: float = 0.01
     mu_max: float = 3.0
     mu_min: float = 0.01
     bisection_steps: int = 8
@@ -141,6 +151,7 @@ class SimSettings:
             "mu_max",
             "mu_min",
             "convexity_tol",
+            "rest_fraction",
         ):
             object.__setattr__(self, name, v.positive(getattr(self, name), name))
         object.__setattr__(
@@ -153,6 +164,7 @@ class SimSettings:
         ):
             object.__setattr__(self, name, v.integer(getattr(self, name), name, low, high))
         object.__setattr__(self, "seed", v.seed(self.seed))
+        object.__setattr__(self, "early_stop", v.flag(self.early_stop, "early_stop"))
         if self.mu_min >= self.mu_max:
             raise v.fail("mu_min", f"a value below mu_max = {self.mu_max:g}", self.mu_min)
         if self.push_depth >= self.finger_radius:
@@ -370,6 +382,10 @@ class _Scene:
         self.hold_steps = max(1, int(round(settings.hold_time / settings.timestep)))
         self.chunk = max(1, min(self.hold_steps, int(round(0.05 / settings.timestep))))
         self.cos_half_angle = math.cos(math.radians(settings.drift_angle) / 2.0)
+        self.angle = math.radians(settings.drift_angle)
+        self.dof = int(self.model.jnt_dofadr[self.model.body_jntadr[self.body]])
+        # Past the contact model's transient (its time constant is 0.02 s) a held object rests.
+        self.rest_after = int(round(0.25 / settings.timestep))
         self.force6 = np.zeros(6)
 
     def _set_friction(self, mu: float) -> None:
@@ -386,6 +402,17 @@ class _Scene:
         if np.linalg.norm(pos - pos0) > self.s.drift_distance:
             return True
         return abs(float(quat @ quat0)) < self.cos_half_angle  # |<q, q0>| = cos(angle / 2)
+
+    def _at_rest(self, steps_left: int) -> bool:
+        """Whether the object moves so slowly that at its present speed it would drift less than
+        ``rest_fraction`` of the thresholds in the time left (``early_stop``)."""
+        if not self.s.early_stop:
+            return False
+        left = steps_left * self.s.timestep
+        v, w = self.data.qvel[self.dof : self.dof + 3], self.data.qvel[self.dof + 3 : self.dof + 6]
+        speed, spin = float(np.linalg.norm(v)), float(np.linalg.norm(w))
+        frac = self.s.rest_fraction
+        return speed * left < frac * self.s.drift_distance and spin * left < frac * self.angle
 
     def _finger_loads(self) -> np.ndarray:
         loads = np.zeros(len(self.tip_geoms))
@@ -431,11 +458,13 @@ class _Scene:
             w = directions[k]
             d.xfrc_applied[self.body, :3] = force * w[:3]
             d.xfrc_applied[self.body, 3:] = force * torque_arm * w[3:]
-            for _ in range(0, self.hold_steps, self.chunk):
+            for done in range(self.chunk, self.hold_steps + self.chunk, self.chunk):
                 mj.mj_step(self.model, d, nstep=self.chunk)
                 if self._drifted(pos0, quat0):
                     d.xfrc_applied[:] = 0.0
                     return False, loads, k
+                if done >= self.rest_after and self._at_rest(self.hold_steps - done):
+                    break
             d.xfrc_applied[:] = 0.0
         return True, loads, -1
 
@@ -474,6 +503,12 @@ class _Scene:
         if lo == math.log(s.mu_min) and test(s.mu_min):  # held everywhere it was tried
             return (s.mu_min, *share(last[True]))
         return (math.exp(hi), *share(held_at))
+
+
+def _process_context():
+    """Forked workers where the platform has fork: spawned ones would re-run the caller's main
+    script. The workers only run MuJoCo, so the parent's OpenMP state does not matter."""
+    return get_context("fork" if "fork" in get_all_start_methods() else "spawn")
 
 
 def _mujoco():
@@ -578,7 +613,7 @@ def slip_friction_details(
     else:
         with ProcessPoolExecutor(
             max_workers=min(processes, count),
-            mp_context=get_context("spawn"),
+            mp_context=_process_context(),
             initializer=_init_worker,
             initargs=(xml, fingers, s, scale),
         ) as pool:

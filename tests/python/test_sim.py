@@ -210,3 +210,15 @@ def test_bad_grasps_raise_value_errors_naming_them():
         sim.slip_friction(mesh, c * 0.9, n)
     with pytest.raises(ValueError, match="obj: expected an fgrasp.Mesh"):
         sim.slip_friction("frustum", c, n)
+
+
+def test_the_experiments_objects_are_convex_and_keep_probability_follows_the_law():
+    from fgrasp.experiments.physics import ellipsoid_mesh, keep_probability
+
+    mesh = ellipsoid_mesh(rings=8, segments=16)
+    assert mesh.is_closed
+    body = sim.sim_object(mesh)
+    assert len(body.vertices) == len(mesh.vertices)  # every vertex on the hull
+    np.testing.assert_allclose(
+        keep_probability([0.1, 0.2, 0.6, 1.0, 2.0, np.inf], [0.2, 1.0]), [1, 1, 0.5, 0, 0, 0]
+    )

@@ -11,6 +11,7 @@ from fgrasp.experiments.base import Experiment
 from fgrasp.experiments.dirichlet import DIRICHLET_MODEL
 from fgrasp.experiments.generic import GENERIC_SENSITIVITY, GENERIC_STABILITY
 from fgrasp.experiments.meshes import MESH_EXPERIMENTS
+from fgrasp.experiments.physics import PHYSICS_CHECK
 from fgrasp.experiments.surfaces import FIG1_TWISTED_TUBE, FIG5_SURFACES, SURFACE_STATISTICS
 from fgrasp.experiments.synthesis import SYNTHESIS_EXPERIMENTS
 
@@ -23,6 +24,7 @@ EXPERIMENTS: tuple[Experiment, ...] = (
     FIG1_TWISTED_TUBE,  # Sec. IV-C and Fig. 1; Fig. 6 runs before Fig. 1 needs it
     *SYNTHESIS_EXPERIMENTS,  # Sec. IV-D and IV-E: Figs. 7-10
     *MESH_EXPERIMENTS,  # beyond the paper: meshes
+    PHYSICS_CHECK,  # beyond the paper: MuJoCo against min friction and Phi
 )
 
 
