@@ -77,6 +77,9 @@ class SimSettings:
         fgrasp's torque scale of the wrenches the disturbance directions are written in.
     random_directions : int
         Random unit wrench directions added to the 12 signed axis directions.
+    axis_directions : bool
+        Whether the 12 signed axis directions are among the disturbances (turn them off to
+        test given directions alone).
     early_stop : bool
         End a disturbance early, after 0.1 s, once the object moves so slowly that at that
         speed it would drift less than ``rest_fraction`` of both thresholds in the time left.
@@ -123,6 +126,7 @@ class SimSettings:
     disturbance: float = 0.003
     torque_scale: float = TORQUE_SCALE
     random_directions: int = 4
+    axis_directions: bool = True
     early_stop: bool = True
     rest_fraction: float = 0.01
     mu_max: float = 3.0
@@ -165,6 +169,8 @@ class SimSettings:
             object.__setattr__(self, name, v.integer(getattr(self, name), name, low, high))
         object.__setattr__(self, "seed", v.seed(self.seed))
         object.__setattr__(self, "early_stop", v.flag(self.early_stop, "early_stop"))
+        axes = v.flag(self.axis_directions, "axis_directions")
+        object.__setattr__(self, "axis_directions", axes)
         if self.mu_min >= self.mu_max:
             raise v.fail("mu_min", f"a value below mu_max = {self.mu_max:g}", self.mu_min)
         if self.push_depth >= self.finger_radius:
@@ -314,23 +320,22 @@ def axis_directions() -> np.ndarray:
 
 
 def disturbance_directions(
-    count: int, random: int, seed: int, extra: np.ndarray | None = None
+    count: int, random: int, seed: int, extra: np.ndarray | None = None, *, axes: bool = True
 ) -> np.ndarray:
-    """Unit wrench directions ``(count, K, 6)`` per grasp: the 12 axis directions, ``random``
-    seeded random ones (grasp ``i`` draws from ``(seed, i)``) and the rows of ``extra``
-    ``(count, E, 6)`` (normalised)."""
-    axes = axis_directions()
+    """Unit wrench directions ``(count, K, 6)`` per grasp: the 12 axis directions (with
+    ``axes``), ``random`` seeded random ones (grasp ``i`` draws from ``(seed, i)``) and the rows
+    of ``extra`` ``(count, E, 6)`` (normalised)."""
     out = []
     for i in range(count):
-        rows = [axes]
+        rows = [axis_directions()] if axes else []
         if random:
             r = np.random.default_rng([seed, i]).standard_normal((random, 6))
             rows.append(r / np.linalg.norm(r, axis=1, keepdims=True))
         if extra is not None:
             e = extra[i]
             rows.append(e / np.linalg.norm(e, axis=1, keepdims=True))
-        out.append(np.concatenate(rows))
-    return np.stack(out)
+        out.append(np.concatenate(rows) if rows else np.zeros((0, 6)))
+    return np.stack(out) if out else np.zeros((0, 0, 6))
 
 
 # -- the scene ----------------------------------------------------------------------------------
@@ -583,6 +588,8 @@ def slip_friction_details(
     body = sim_object(obj, tessellation=s.tessellation, convexity_tol=s.convexity_tol)
     scale = s.size / body.max_radius
 
+    if count == 0:
+        return SlipResult(*(np.zeros(0) for _ in range(4)))
     # Contacts must lie on the simulated surface, or the overlap would not be push_depth.
     flat = c.reshape(-1, 3)
     distance, facet = body.signed_distance(flat)
@@ -603,7 +610,15 @@ def slip_friction_details(
     on_hull = flat + n.reshape(-1, 3) * distance[:, None]
     tips = (on_hull - body.center) * scale - n.reshape(-1, 3) * (s.finger_radius - s.push_depth)
     tips = tips.reshape(count, fingers, 3)
-    directions = disturbance_directions(count, s.random_directions, s.seed, extra)
+    directions = disturbance_directions(
+        count, s.random_directions, s.seed, extra, axes=s.axis_directions
+    )
+    if directions.shape[1] == 0:
+        raise v.fail(
+            "extra_directions",
+            "some direction when axis_directions=False and random_directions=0",
+            None,
+        )
 
     xml = _mjcf(body, scale, fingers, s)
     tasks = list(zip(tips, directions))

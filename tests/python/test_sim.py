@@ -188,6 +188,11 @@ def test_a_surface_grasp_simulates_on_its_tessellation():
         (dict(extra_directions=np.ones(5)), "extra_directions: expected shape"),
         (dict(extra_directions=np.zeros(6)), "extra_directions: expected non-zero"),
         (dict(settings="fast"), "settings: expected a SimSettings"),
+        (dict(axis_directions=1), "axis_directions: expected True or False"),
+        (
+            dict(axis_directions=False, random_directions=0),
+            "extra_directions: expected some direction",
+        ),
     ],
 )
 def test_bad_arguments_raise_value_errors_naming_them(kwargs, match):
@@ -210,6 +215,7 @@ def test_bad_grasps_raise_value_errors_naming_them():
         sim.slip_friction(mesh, c * 0.9, n)
     with pytest.raises(ValueError, match="obj: expected an fgrasp.Mesh"):
         sim.slip_friction("frustum", c, n)
+    assert sim.slip_friction(mesh, np.zeros((0, 3, 3)), np.zeros((0, 3, 3))).shape == (0,)
 
 
 def test_the_experiments_objects_are_convex_and_keep_probability_follows_the_law():
@@ -222,3 +228,24 @@ def test_the_experiments_objects_are_convex_and_keep_probability_follows_the_law
     np.testing.assert_allclose(
         keep_probability([0.1, 0.2, 0.6, 1.0, 2.0, np.inf], [0.2, 1.0]), [1, 1, 0.5, 0, 0, 0]
     )
+
+
+def test_the_unresisted_wrench_breaks_a_grasp_its_opposite_does_not():
+    # fgrasp's certificate names the wrench the grasp resists least; applied alone, a load that
+    # the opposite direction cannot move the object with breaks the grasp along it.
+    alpha = math.radians(20.0)
+    mesh = frustum(alpha)
+    c, n = side_grasp(alpha)
+    mu = 1.4 * math.tan(alpha)
+    d = fgrasp.unresisted_wrench(c, n, mu, center=mesh.center_of_mass)
+    kw = dict(
+        mu_min=0.5 * mu,
+        mu_max=mu,
+        bisection_steps=0,
+        processes=1,
+        axis_directions=False,
+        random_directions=0,
+        disturbance=0.1,
+    )
+    assert sim.slip_friction(mesh, c, n, extra_directions=d, **kw) == math.inf
+    assert sim.slip_friction(mesh, c, n, extra_directions=-d, **kw) == pytest.approx(mu)

@@ -109,6 +109,7 @@ def _params(scale: str) -> dict:
         "disturbances": [0.003, 0.03],
         "settings": {"mu_min": 0.02, "mu_max": 2.5, "bisection_steps": 8},
         "early_stop_check": 6 if paper else 0,
+        "unresisted_direction": True,
         "mu": 0.6,
         "law": [0.2, 1.0],  # friction drawn uniformly from [a, b] of the sensitivity
         "bootstrap": 2000,
@@ -127,6 +128,9 @@ def _grasps(mesh: Mesh, fingers: int, count: int, p: dict, seed: int) -> dict:
         ),
         "q": fgrasp.quality(c, n, p["mu"], center=com, edges=p["edges"]),
         "phi": fgrasp.phi(c, n, p["mu"], center=com, edges=p["edges"]),
+        # The wrench the certificate names as resisted least at the threshold: one more
+        # disturbance direction per grasp.
+        "unresisted": fgrasp.unresisted_wrench(c, n, mf, center=com, edges=p["edges"]),
     }
 
 
@@ -156,7 +160,12 @@ def _run(p: dict, ctx: Context) -> Result:
 
         def simulate(mesh=mesh, g=g, settings=settings):
             r = sim.slip_friction_details(
-                mesh, g["contacts"], g["normals"], settings=settings, processes=processes
+                mesh,
+                g["contacts"],
+                g["normals"],
+                settings=settings,
+                extra_directions=_extra(g, p),
+                processes=processes,
             )
             return {
                 "slip": r.slip_friction,
@@ -183,6 +192,13 @@ def _run(p: dict, ctx: Context) -> Result:
     return Result(numbers, arrays)
 
 
+def _extra(g: dict, p: dict, k: int | None = None) -> np.ndarray | None:
+    """The unresisted wrench of each grasp as its extra disturbance direction ``(N, 1, 6)``."""
+    if not p["unresisted_direction"]:
+        return None
+    return g["unresisted"][:k, None, :]
+
+
 def _early_stop_check(meshes, grasps, p, base, ctx, processes) -> dict:
     """The first grasps of each object simulated again without early stopping: same answers?"""
     k = p["early_stop_check"]
@@ -193,7 +209,7 @@ def _early_stop_check(meshes, grasps, p, base, ctx, processes) -> dict:
             g = grasps[name, p["fingers"][0]]
             c, n = g["contacts"][:k], g["normals"][:k]
             settings = replace(base, disturbance=p["disturbances"][0])
-            kw = dict(settings=settings, processes=processes)
+            kw = dict(settings=settings, extra_directions=_extra(g, p, k), processes=processes)
             fast.append(sim.slip_friction(meshes[name], c, n, **kw))
             full.append(sim.slip_friction(meshes[name], c, n, early_stop=False, **kw))
         return {"fast": np.concatenate(fast), "full": np.concatenate(full)}
@@ -397,7 +413,14 @@ def _report(p: dict, r: Result, ctx: Context) -> str:
             f"object scaled to a {100 * defaults.size:g} cm radius; holds = drift under "
             f"{1000 * defaults.drift_distance:g} mm and {defaults.drift_angle:g} deg over "
             f"{defaults.hold_time:g} s under each of 12 axis and "
-            f"{defaults.random_directions} random disturbances; geometric bisection on "
+            f"{defaults.random_directions} random disturbances"
+            + (
+                " and the wrench fgrasp's certificate names as resisted least at the grasp's "
+                "minimum friction (`fgrasp.unresisted_wrench`)"
+                if p["unresisted_direction"]
+                else ""
+            )
+            + "; geometric bisection on "
             f"[{s['mu_min']}, {s['mu_max']}] in {s['bisection_steps']} steps, so the answer is "
             f"within {100 * resolution:.1f}"
             " % above the engine's threshold), at two disturbance sizes (fractions of the mean "
