@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import os
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import dataclass, fields, replace
 from multiprocessing import get_all_start_methods, get_context
 
 import numpy as np
@@ -691,10 +691,3 @@ def slip_friction(
         **overrides,
     )
     return float(r.slip_friction[0]) if single else r.slip_friction
-
-
-def settings_dict(settings: SimSettings) -> dict:
-    """The settings as JSON-able values (for caches and reports)."""
-    out = asdict(settings)
-    out["tessellation"] = list(settings.tessellation)
-    return out
