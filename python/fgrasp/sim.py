@@ -81,11 +81,11 @@ class SimSettings:
         Whether the 12 signed axis directions are among the disturbances (turn them off to
         test given directions alone).
     early_stop : bool
-        End a disturbance early, after 0.1 s, once the object moves so slowly that at that
+        End a disturbance early, after 0.25 s, once the object moves so slowly that at that
         speed it would drift less than ``rest_fraction`` of both thresholds in the time left.
         A held grasp comes to rest within the contact model's time constant; one that slips
-        keeps moving (the disturbance does not let up), so this saves time without changing
-        answers (the experiment checks it on a sample).
+        keeps moving (the disturbance does not let up). The experiment and
+        ``bench/bench_sim.py`` compare it with full-length runs.
     rest_fraction : float
         See ``early_stop``.
     mu_max : float
