@@ -68,6 +68,7 @@ add_library(fgrasp_core STATIC
   cpp/src/mesh_io.cpp
   cpp/src/mesh_repair.cpp
   cpp/src/mesh_walk.cpp
+  cpp/src/gripper.cpp
 )
 add_library(fgrasp::core ALIAS fgrasp_core)
 if(FGRASP_SANITIZE)
@@ -117,6 +118,7 @@ if(BUILD_PYTHON_BINDINGS)
     cpp/bindings/quality.cpp
     cpp/bindings/sampling.cpp
     cpp/bindings/mesh.cpp
+    cpp/bindings/gripper.cpp
   )
   target_link_libraries(_core PRIVATE fgrasp_core)
   # The version has one home, project() above; pyproject.toml reads it from there too.

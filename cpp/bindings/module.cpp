@@ -6,6 +6,7 @@ namespace py = pybind11;
 void define_quality(py::module_& m);
 void define_sampling(py::module_& m);
 void define_mesh(py::module_& m);
+void define_gripper(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "fgrasp compiled core: grasp quality, sampling and meshes (use the fgrasp package)";
@@ -13,4 +14,5 @@ PYBIND11_MODULE(_core, m) {
   define_quality(m);
   define_sampling(m);
   define_mesh(m);
+  define_gripper(m);
 }

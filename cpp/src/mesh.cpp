@@ -321,6 +321,8 @@ ClosestPoints Mesh::closest(const Eigen::Ref<const Points3>& points, int threads
   return out;
 }
 
+const detail::Bvh& Mesh::tree() const { return data_->bvh; }
+
 RayHits Mesh::raycast(const Eigen::Ref<const Points3>& origins,
                       const Eigen::Ref<const Points3>& directions, int threads) const {
   const Index n = origins.rows();

@@ -88,3 +88,17 @@ class MeshCore:
         lengths: _Floats,
         threads: int,
     ) -> tuple[_Indices, _Floats, _Floats, _Floats, _Floats, _Bools]: ...
+
+def pad_contacts(
+    mesh: MeshCore,
+    poses: _Floats,
+    opening: float,
+    depth_start: float,
+    depth_end: float,
+    pad_width: float,
+    approach: int,
+    closing: int,
+    squeeze: float,
+    rule: str,
+    threads: int,
+) -> tuple[_Floats, _Floats, _Floats, _Bools, _Floats]: ...

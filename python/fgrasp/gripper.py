@@ -15,10 +15,12 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from fgrasp import _core
 from fgrasp import _validate as v
 from fgrasp.io import check_poses
+from fgrasp.mesh import Mesh
 
-__all__ = ["ParallelJaw", "PadContacts", "CONTACT_RULES"]
+__all__ = ["ParallelJaw", "PadContacts", "CONTACT_RULES", "METHODS"]
 
 CONTACT_RULES = ("flush", "first_touch", "center")
 """How a pad's contact is taken from the surface it closes on:
@@ -31,6 +33,10 @@ CONTACT_RULES = ("flush", "first_touch", "center")
 - ``"center"``: the surface point on the line through the pads' centres (Dex-Net's and
   graspnetAPI's line of action), with the surface's normal there.
 """
+
+METHODS = ("exact", "rays")
+"""How `ParallelJaw.contacts` closes the pads: ``"exact"``, the swept prism clipped against the
+triangles in the C++ core, or ``"rays"``, a grid of rays per pad (the reference)."""
 
 
 @dataclass(frozen=True)
@@ -126,21 +132,55 @@ class ParallelJaw:
         return 3 - self.approach - self.closing
 
     def contacts(
-        self, mesh, poses: npt.ArrayLike, *, grid: int = 7, threads: int | None = None
+        self,
+        mesh,
+        poses: npt.ArrayLike,
+        *,
+        method: str = "exact",
+        grid: int = 7,
+        threads: int | None = None,
     ) -> PadContacts:
         """Close the pads on ``mesh`` for each grasp frame ``poses`` ``(N, 4, 4)`` (in the mesh's
         frame) and return where they touch it.
 
-        Each pad is sampled by a ``grid x grid`` array of rays cast from its open face along its
-        closing direction. ``valid`` is False where a pad misses the object (no ray meets it
-        before the other pad) or the object does not fit (a pad's open face lies inside it).
+        ``method="exact"`` (the default) sweeps each pad's rectangle through the mesh in the C++
+        core: the triangles in the swept prism are clipped to it, so first touches and flush
+        patches are exact. ``method="rays"`` is the reference it is tested against: each pad
+        sampled by a ``grid x grid`` array of rays cast from its open face along its closing
+        direction. ``valid`` is False where a pad misses the object (nothing before the other
+        pad), the object does not fit (a pad's open face lies inside it) or the first touches
+        pass each other (``docs/algorithms/grippers.md``, "Validity").
         """
-        poses = check_poses(poses, "poses")
+        if not isinstance(mesh, Mesh):
+            raise v.fail("mesh", "a fgrasp.Mesh", type(mesh).__name__)
+        v.choice(method, "method", METHODS)
         grid = v.integer(grid, "grid", 1, 64)
-        return _pad_contacts(self, mesh, poses, grid, threads)
+        if method == "rays":
+            return _ray_grid_contacts(self, mesh, check_poses(poses, "poses"), grid, threads)
+        # The core checks the poses as check_poses does, at a fraction of numpy's cost.
+        p = v.real_array(poses, "poses")
+        if p.ndim == 2:
+            p = p[None]
+        if p.ndim != 3 or p.shape[1:] != (4, 4):
+            raise v.fail("poses", "poses of shape (N, 4, 4)", p)
+        contacts, normals, surface, valid, width = _core.pad_contacts(
+            mesh._core,
+            np.ascontiguousarray(p),
+            self.opening,
+            self.depth[0],
+            self.depth[1],
+            self.pad_width,
+            self.approach,
+            self.closing,
+            self.squeeze,
+            self.rule,
+            v.threads(threads),
+        )
+        return PadContacts(contacts, normals, valid, width, surface)
 
 
-def _pad_contacts(g: ParallelJaw, mesh, poses: np.ndarray, grid: int, threads) -> PadContacts:
+def _ray_grid_contacts(g: ParallelJaw, mesh, poses: np.ndarray, grid: int, threads) -> PadContacts:
+    """The ray-grid reference: ``grid x grid`` rays per pad, in numpy on `Mesh.ray_hits`."""
     n = len(poses)
     R, t = poses[:, :3, :3], poses[:, :3, 3]
     close, approach, third = R[:, :, g.closing], R[:, :, g.approach], R[:, :, g.third]

@@ -20,6 +20,7 @@ add_executable(fgrasp_tests
   test_mesh_files.cpp
   test_mesh_queries.cpp
   test_mesh_walk.cpp
+  test_gripper.cpp
 )
 target_link_libraries(fgrasp_tests PRIVATE fgrasp_core Catch2::Catch2 CGAL::CGAL)
 # The fast path's internals (certificates, warm starts, Wolfe's algorithm) are private to the core;

@@ -12,6 +12,10 @@
 
 namespace fgrasp {
 
+namespace detail {
+class Bvh;
+}
+
 using FaceIndex = std::int64_t;
 /// One index per row (faces of a batch of surface points).
 using FaceIndices = Eigen::Matrix<FaceIndex, Eigen::Dynamic, 1>;
@@ -141,6 +145,10 @@ class Mesh {
                 const Eigen::Ref<const Points3>& barycentric,
                 const Eigen::Ref<const Points3>& directions,
                 const Eigen::Ref<const Eigen::VectorXd>& lengths, int threads = 0) const;
+
+  /// The box tree over the faces (cpp/src/mesh_bvh.hpp), for the core's own queries on the mesh
+  /// (gripper pads); its type is private to the core.
+  const detail::Bvh& tree() const;
 
   struct Data;  ///< the arrays, properties and tree (cpp/src/mesh.cpp)
 
