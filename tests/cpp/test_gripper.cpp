@@ -103,7 +103,7 @@ TEST_CASE("the pruned tree traversal sweeps exactly as a loop over every face", 
       // The first touch is the closest point of the clipped surface along the closing axis.
       const double side = pad == 0 ? 1.0 : -1.0;
       const double u = (slow[pad].point - frame.origin).dot(frame.axes.col(2));
-      CHECK(side * 0.041 - side * u == Approx(slow[pad].gap).margin(1e-15));
+      CHECK(0.041 - side * u == Approx(slow[pad].gap).margin(1e-15));
     }
   }
   CHECK(touched > 100);  // the poses exercise touches and collisions alike
