@@ -9,7 +9,9 @@ elephant.off from the data set FGRASP_CGAL_DATA names, or Debian's libcgal-demo 
 to a 0.05 radius. Each reports poses per second of ``contacts(method="exact")`` on 1 and 2
 threads and of ``contacts(method="rays", grid=G)`` (default 7) on 2 threads (the ray casts are
 C++ too, the grid's set-up and reductions numpy), and how many poses are valid. Times are the
-best of K repeats.
+best of K repeats, wall clock, and the CPU time per pose on one thread (which a loaded
+machine inflates less). The load average before and after is printed: on a shared machine two
+threads are only worth as much as the cores the others leave.
 """
 
 from __future__ import annotations
@@ -44,12 +46,12 @@ def machine() -> str:
     return f"{model}, {os.cpu_count()} logical cores"
 
 
-def best_time(call, repeat: int) -> float:
+def best_time(call, repeat: int, clock=time.perf_counter) -> float:
     best = np.inf
     for _ in range(repeat):
-        start = time.perf_counter()
+        start = clock()
         call()
-        best = min(best, time.perf_counter() - start)
+        best = min(best, clock() - start)
     return best
 
 
@@ -83,6 +85,8 @@ def run(name: str, mesh: Mesh, poses: np.ndarray, grid: int, repeat: int) -> Non
     for threads in (1, 2):
         call = lambda t=threads: g.contacts(mesh, poses, threads=t)  # noqa: E731
         rate[threads] = n / best_time(call, repeat)
+    # CPU time on one thread: what a pose costs, whatever else the machine runs.
+    cpu = best_time(lambda: g.contacts(mesh, poses, threads=1), repeat, time.process_time) / n
     few = poses[: max(1, n // 10)]  # the grid is slow: a tenth of the poses
     rays = g.contacts(mesh, few, method="rays", grid=grid, threads=2)
     t_rays = best_time(lambda: g.contacts(mesh, few, method="rays", grid=grid, threads=2), repeat)
@@ -90,6 +94,7 @@ def run(name: str, mesh: Mesh, poses: np.ndarray, grid: int, repeat: int) -> Non
     print(f"{name}: {len(mesh.faces)} faces, {n} poses, {exact.valid.mean():.1%} valid")
     print(f"  exact sweep, 1 thread : {rate[1]:12,.0f} poses/s")
     print(f"  exact sweep, 2 threads: {rate[2]:12,.0f} poses/s")
+    print(f"  exact sweep, CPU time : {cpu * 1e6:12.1f} us per pose (1 thread)")
     print(
         f"  ray grid {grid}x{grid}, 2 threads: {len(few) / t_rays:8,.0f} poses/s "
         f"({len(few)} poses; exact is {rate[2] * t_rays / len(few):,.0f}x faster; "
@@ -107,7 +112,7 @@ def main() -> None:
     p.add_argument("--repeat", type=int, default=3)
     p.add_argument("--seed", type=int, default=1)
     a = p.parse_args()
-    print(f"machine: {machine()}")
+    print(f"machine: {machine()}, load average {os.getloadavg()[0]:.1f}")
     rng = np.random.default_rng(a.seed)
     mug = read_acronym(a.acronym, mesh_root=a.mesh_root)
     reps = -(-a.poses // len(mug.poses))
@@ -115,6 +120,7 @@ def main() -> None:
     mesh = cgal_mesh(a.cgal_mesh)
     poses = random_frames(rng, a.poses, mesh.center_of_mass, 0.02)
     run(f"CGAL {mesh.name} (radius 0.05)", mesh, poses, a.grid, a.repeat)
+    print(f"load average after: {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":
