@@ -148,10 +148,10 @@ PadClipper::PadClipper(const PadFrame& frame, const ParallelJawGeometry& g, int 
 
 void PadClipper::operator()(const FaceCorners& tri) {
   const double hw = 0.5 * g_.pad_width;
-  // The prism's planes (axis, bound, sign: keep sign * (x - bound) <= 0): sides, then ends.
-  const int axis[6] = {0, 0, 1, 1, 2, 2};
-  const double bound[6] = {g_.depth_start, g_.depth_end, -hw, hw, -half_, half_};
-  const double sign[6] = {-1, 1, -1, 1, -1, 1};
+  // The prism's side planes (axis, bound, sign: keep sign * (x - bound) <= 0).
+  const int axis[4] = {0, 0, 1, 1};
+  const double bound[4] = {g_.depth_start, g_.depth_end, -hw, hw};
+  const double sign[4] = {-1, 1, -1, 1};
   // Heights first: most triangles the tree hands over lie below the floor.
   const Vec3 up = to_local_.row(2).transpose();
   const double h[3] = {up.dot(tri.a - origin_), up.dot(tri.b - origin_), up.dot(tri.c - origin_)};
@@ -170,14 +170,18 @@ void PadClipper::operator()(const FaceCorners& tri) {
   }
   int n = 3;
   ClipVertex *poly = a, *spare = b;
-  auto clip = [&](int p) {
+  auto clip = [&](int axis, double bound, double sign) {
     bool inside = true;
-    for (int k = 0; k < n; ++k) inside &= sign[p] * (poly[k].local[axis[p]] - bound[p]) <= 0;
+    for (int k = 0; k < n; ++k) inside &= sign * (poly[k].local[axis] - bound) <= 0;
     if (inside) return;
-    n = clip_polygon(poly, n, axis[p], bound[p], sign[p], spare);
+    n = clip_polygon(poly, n, axis, bound, sign, spare);
     std::swap(poly, spare);
   };
-  for (int p = 0; p < 4 && n > 0; ++p) clip(p);
+  // The floor first (for the prism's far end where it is lower): what lies below it cannot
+  // matter, and cutting it off early leaves less to clip. It stays below the open face, so a
+  // triangle crossing that is still seen to.
+  clip(2, std::min(std::max(floor_, -half_), half_ - 2 * cross_), -1.0);
+  for (int p = 0; p < 4 && n > 0; ++p) clip(axis[p], bound[p], sign[p]);
   if (n == 0) return;
   double lo = kInf, hi = -kInf;
   for (int k = 0; k < n; ++k) {
@@ -186,7 +190,7 @@ void PadClipper::operator()(const FaceCorners& tri) {
   }
   // Within the pad's column, a triangle reaching both sides of its open face crosses it.
   sweep_.crossed |= hi > half_ + cross_ && lo < half_ - cross_;
-  for (int p = 4; p < 6 && n > 0; ++p) clip(p);
+  clip(2, half_, 1.0);
   if (n == 0) return;
   const double facing = -face_normals_.row(tri.face).dot(up);  // < 0: the face faces the pad
   int top = 0;

@@ -91,7 +91,8 @@ TEST_CASE("the pruned tree traversal sweeps exactly as a loop over every face", 
     detail::sweep_pads(mesh, frame, g, true, fast);
     detail::sweep_pads(all, mesh.face_normals(), frame, g, true, slow);
     for (int pad = 0; pad < 2; ++pad) {
-      CHECK(fast[pad].gap == slow[pad].gap);  // a minimum: the same whatever the order
+      // A minimum: the same whatever the order, up to where the floor cut the polygon first.
+      CHECK(fast[pad].gap == Approx(slow[pad].gap).margin(1e-15));
       CHECK(fast[pad].crossed == slow[pad].crossed);
       if (!(slow[pad].gap < 1e300)) continue;
       ++touched;
