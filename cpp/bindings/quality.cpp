@@ -31,18 +31,44 @@ Want want_from(const std::string& name) {
   throw std::invalid_argument("want: expected quality, signed or force_closure, got " + name);
 }
 
-py::array_t<double> quality_batch_py(const Array& contacts, const Array& normals,
-                                     const std::vector<double>& mus,
-                                     const std::optional<Array>& centers,
-                                     const std::optional<Array>& tangents, int edges,
-                                     double torque_scale, const std::string& want,
-                                     const std::string& method, bool mu_per_grasp, int threads,
-                                     Index group) {
+// The contact model from the keywords of the Python API (torsion 0: none given).
+ContactModel contact_from(const std::string& contact, const std::string& soft_model, double torsion,
+                          bool torsion_per_mu) {
+  ContactModel model;
+  if (contact == "soft") model.type = ContactType::Soft;
+  else if (contact != "point")
+    throw std::invalid_argument("contact: expected \"point\" or \"soft\", got \"" + contact + "\"");
+  if (soft_model == "elliptic") model.soft_model = SoftModel::Elliptic;
+  else if (soft_model != "decoupled")
+    throw std::invalid_argument("soft_model: expected \"decoupled\" or \"elliptic\", got \"" +
+                                soft_model + "\"");
+  model.torsion = torsion;
+  model.torsion_per_mu = torsion_per_mu;
+  return model;
+}
+
+WrenchOptions wrench_options(int edges, double torque_scale, const std::string& contact,
+                             const std::string& soft_model, double torsion, bool torsion_per_mu,
+                             bool circumscribed) {
+  WrenchOptions options;
+  options.edges = edges;
+  options.torque_scale = torque_scale;
+  options.contact = contact_from(contact, soft_model, torsion, torsion_per_mu);
+  options.circumscribed = circumscribed;
+  return options;
+}
+
+py::array_t<double> quality_batch_py(
+    const Array& contacts, const Array& normals, const std::vector<double>& mus,
+    const std::optional<Array>& centers, const std::optional<Array>& tangents, int edges,
+    double torque_scale, const std::string& want, const std::string& method, bool mu_per_grasp,
+    int threads, Index group, const std::string& contact, const std::string& soft_model,
+    double torsion, bool torsion_per_mu, bool circumscribed) {
   const auto arrays = bindings::batch_arrays(contacts, normals, centers, tangents);
   const GraspBatchView view = arrays.view();
   BatchOptions options;
-  options.wrench.edges = edges;
-  options.wrench.torque_scale = torque_scale;
+  options.wrench = wrench_options(edges, torque_scale, contact, soft_model, torsion, torsion_per_mu,
+                                  circumscribed);
   options.threads = threads;
   options.method = method_from(method);
   options.mu_per_grasp = mu_per_grasp;
@@ -59,16 +85,43 @@ py::array_t<double> quality_batch_py(const Array& contacts, const Array& normals
   return bindings::owning_array(std::move(out), shape);
 }
 
+py::array_t<double> nearest_point_py(const Array& contacts, const Array& normals,
+                                     const std::vector<double>& mus,
+                                     const std::optional<Array>& centers,
+                                     const std::optional<Array>& tangents, int edges,
+                                     double torque_scale, bool mu_per_grasp, int threads,
+                                     const std::string& contact, const std::string& soft_model,
+                                     double torsion, bool torsion_per_mu, bool circumscribed) {
+  const auto arrays = bindings::batch_arrays(contacts, normals, centers, tangents);
+  const GraspBatchView view = arrays.view();
+  BatchOptions options;
+  options.wrench = wrench_options(edges, torque_scale, contact, soft_model, torsion, torsion_per_mu,
+                                  circumscribed);
+  options.threads = threads;
+  options.mu_per_grasp = mu_per_grasp;
+  MatrixRM out;
+  {
+    py::gil_scoped_release nogil;
+    nearest_point_batch(view, mus, options, out);
+  }
+  const std::vector<py::ssize_t> shape{out.rows(), out.cols()};
+  return bindings::owning_array(std::move(out), shape);
+}
+
 py::array_t<double> wrenches_py(const Array& contacts, const Array& normals, double mu,
                                 const std::optional<Array>& centers,
                                 const std::optional<Array>& tangents, int edges,
-                                double torque_scale) {
+                                double torque_scale, const std::string& contact,
+                                const std::string& soft_model, double torsion, bool torsion_per_mu,
+                                bool circumscribed) {
   const auto arrays = bindings::batch_arrays(contacts, normals, centers, tangents);
   const GraspBatchView view = arrays.view();
+  const WrenchOptions options = wrench_options(edges, torque_scale, contact, soft_model, torsion,
+                                               torsion_per_mu, circumscribed);
   Wrenches w;
   {
     py::gil_scoped_release nogil;
-    w = wrench_points(view, mu, WrenchOptions{edges, torque_scale});
+    w = wrench_points(view, mu, options);
   }
   const std::vector<py::ssize_t> shape{w.rows(), 6};
   return bindings::owning_array(std::move(w), shape);
@@ -84,12 +137,26 @@ void define_quality(py::module_& m) {
   m.def("quality_batch", &quality_batch_py, py::arg("contacts"), py::arg("normals"), py::arg("mus"),
         py::arg("centers"), py::arg("tangents"), py::arg("edges"), py::arg("torque_scale"),
         py::arg("want"), py::arg("method"), py::arg("mu_per_grasp"), py::arg("threads"),
-        py::arg("group") = 1,
+        py::arg("group") = 1, py::arg("contact") = "point", py::arg("soft_model") = "decoupled",
+        py::arg("torsion") = 0.0, py::arg("torsion_per_mu") = false,
+        py::arg("circumscribed") = false,
         "Q, signed Q^ or force closure (1/0) of N grasps (N, m, 3) at K friction values: (N, K), "
         "or at one value per grasp: (N, 1). Runs of `group` near-identical grasps warm-start "
-        "from their first. "
+        "from their first. The contact model: contact, soft_model, torsion (gamma, or rho of "
+        "gamma = rho mu with torsion_per_mu; 0 for point contacts); circumscribed: the outer "
+        "polytope of the true cones. "
         "Validated in C++; runs without the GIL and stops on Ctrl-C.");
+  m.def("nearest_point", &nearest_point_py, py::arg("contacts"), py::arg("normals"), py::arg("mus"),
+        py::arg("centers"), py::arg("tangents"), py::arg("edges"), py::arg("torque_scale"),
+        py::arg("mu_per_grasp"), py::arg("threads"), py::arg("contact") = "point",
+        py::arg("soft_model") = "decoupled", py::arg("torsion") = 0.0,
+        py::arg("torsion_per_mu") = false, py::arg("circumscribed") = false,
+        "|x| of Wolfe's minimum-norm point x of conv W per grasp and friction value (N, K): an "
+        "upper bound on dist(0, conv W), exact where the iteration converged.");
   m.def("wrenches", &wrenches_py, py::arg("contacts"), py::arg("normals"), py::arg("mu"),
         py::arg("centers"), py::arg("tangents"), py::arg("edges"), py::arg("torque_scale"),
-        "Wrench points of N grasps stacked: (N * m * edges, 6).");
+        py::arg("contact") = "point", py::arg("soft_model") = "decoupled", py::arg("torsion") = 0.0,
+        py::arg("torsion_per_mu") = false, py::arg("circumscribed") = false,
+        "Wrench points of N grasps stacked: (N * m * rows per contact, 6), the contact model as "
+        "in quality_batch.");
 }

@@ -1,6 +1,7 @@
 #include "fgrasp/batch.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <exception>
 #include <sstream>
 #include <stdexcept>
@@ -10,6 +11,7 @@
 #endif
 
 #include "fast_quality.hpp"
+#include "min_norm_point.hpp"
 
 namespace fgrasp {
 
@@ -42,6 +44,7 @@ void validate(const GraspBatchView& b, const std::vector<double>& mus,
   if (b.count > 0 && b.contacts_per_grasp < 1)
     throw std::invalid_argument("contacts: a grasp needs at least one contact");
   detail::validate_contact_count(b.contacts_per_grasp);
+  validate_rows(b.contacts_per_grasp, options);
   const Index m = b.contacts_per_grasp;
   for (Index g = 0; g < b.count; ++g) {
     const double* z = center_of(b, g);
@@ -56,14 +59,14 @@ void validate(const GraspBatchView& b, const std::vector<double>& mus,
 }
 
 Wrenches wrench_points(const GraspBatchView& b, Index g, double mu, const WrenchOptions& options) {
-  Wrenches w(b.contacts_per_grasp * options.edges, 6);
+  Wrenches w(b.contacts_per_grasp * rows_per_contact(options.contact, options.edges), 6);
   fill_grasp(b, g, mu, options, w.data());
   return w;
 }
 
 Wrenches wrench_points(const GraspBatchView& b, double mu, const WrenchOptions& options) {
   validate(b, {mu}, options);
-  const Index rows = b.contacts_per_grasp * options.edges;
+  const Index rows = b.contacts_per_grasp * rows_per_contact(options.contact, options.edges);
   Wrenches w(b.count * rows, 6);
   for (Index g = 0; g < b.count; ++g) fill_grasp(b, g, mu, options, w.data() + 6 * g * rows);
   return w;
@@ -101,8 +104,13 @@ bool quality_batch(const GraspBatchView& b, const std::vector<double>& mus,
         for (Index g = first; g < std::min(end, first + group); ++g) {
           for (Index j = 0; j < k; ++j) {
             const double mu = mus[options.mu_per_grasp ? g : j];
-            const ContactLayout layout{b.contacts + 3 * g * b.contacts_per_grasp,
-                                       b.contacts_per_grasp, options.wrench.edges};
+            // The pair test and the two-contact shortcut hold for point contacts only: soft
+            // contacts resist torque about the line between two contacts.
+            const ContactLayout layout =
+                options.wrench.contact.type == ContactType::Point
+                    ? ContactLayout{b.contacts + 3 * g * b.contacts_per_grasp, b.contacts_per_grasp,
+                                    options.wrench.edges}
+                    : ContactLayout{};
             WarmStart* run = warm.empty() ? nullptr : &warm[static_cast<size_t>(j)];
             const QualityResult q =
                 evaluate(wrench_points(b, g, mu, options.wrench), options.method, want, layout,
@@ -121,6 +129,40 @@ bool quality_batch(const GraspBatchView& b, const std::vector<double>& mus,
     if (poll && poll(end)) return false;
   }
   return true;
+}
+
+void nearest_point_batch(const GraspBatchView& b, const std::vector<double>& mus,
+                         const BatchOptions& options, MatrixRM& out) {
+  validate(b, mus, options.wrench);
+  const Index n = b.count;
+  if (options.mu_per_grasp && static_cast<Index>(mus.size()) != n) {
+    std::ostringstream s;
+    s << "mu: expected one friction value per grasp (" << n << "), got " << mus.size();
+    throw std::invalid_argument(s.str());
+  }
+  const Index k = options.mu_per_grasp ? 1 : static_cast<Index>(mus.size());
+  out.setZero(n, k);
+#ifdef _OPENMP
+  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+#endif
+  std::exception_ptr error;
+#pragma omp parallel for schedule(dynamic, 8) num_threads(threads)
+  for (Index g = 0; g < n; ++g) {
+    try {
+      for (Index j = 0; j < k; ++j) {
+        const double mu = mus[options.mu_per_grasp ? g : j];
+        // No early stop: Wolfe's iteration to convergence (or its limit); a simplex around the
+        // origin proves dist = 0.
+        const detail::MinNormPoint x =
+            detail::min_norm_point(wrench_points(b, g, mu, options.wrench), -HUGE_VAL);
+        out(g, j) = x.kind == detail::MinNormPoint::Kind::Inside ? 0.0 : x.x.norm();
+      }
+    } catch (...) {
+#pragma omp critical(fgrasp_batch_error)
+      if (!error) error = std::current_exception();
+    }
+  }
+  if (error) std::rethrow_exception(error);
 }
 
 }  // namespace fgrasp

@@ -66,8 +66,12 @@ EpaOutcome expand(detail::Polytope6& poly, const Wrenches& w, double converge, d
       // The certified facet's hyperplane, recomputed from its vertices (no pencil drift).
       detail::Polytope6::Facet c;
       if (!detail::canonical_plane(poly, facets[nearest].v, nullptr, converge, thin, c)) return out;
+      // The recomputed plane supports W up to the hull certificate's slack: on facets holding
+      // many nearly coplanar points (finely edged soft contacts) its six points may tilt it past
+      // the convergence slack by rounding.
+      const double check = converge / kConvergeRel * detail::kCheckRel;
       for (Index i = 0; i < w.rows(); ++i)
-        if (poly.distance(c, static_cast<int>(i)) > converge) return out;
+        if (poly.distance(c, static_cast<int>(i)) > check) return out;
       out.kind = EpaOutcome::Kind::Converged;
       out.lambda = c.offset;
       return out;

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "fgrasp/cone.hpp"
 #include "fgrasp/tolerance.hpp"
@@ -45,6 +47,29 @@ void validate(const WrenchOptions& options) {
     std::ostringstream s;
     s << "torque_scale: must be finite, > 0 and <= " << kMaxMagnitude << ", got "
       << options.torque_scale;
+    fail(s.str());
+  }
+  const ContactModel& c = options.contact;
+  const char* name = c.torsion_per_mu ? "torsion_per_mu" : "torsion";
+  if (c.type == ContactType::Point) {
+    if (c.torsion != 0.0 || c.torsion_per_mu)
+      fail(std::string(name) + ": point contacts take no torsion, got " +
+           std::to_string(c.torsion));
+  } else if (!std::isfinite(c.torsion) || c.torsion <= 0.0 ||
+             c.torsion * options.torque_scale > kMaxMagnitude) {
+    std::ostringstream s;
+    s << name << ": must be finite, > 0 and (times torque_scale) <= " << kMaxMagnitude << ", got "
+      << c.torsion;
+    fail(s.str());
+  }
+}
+
+void validate_rows(Index m, const WrenchOptions& options) {
+  const Index rows = m * rows_per_contact(options.contact, options.edges);
+  if (rows > kMaxWrenchRows) {
+    std::ostringstream s;
+    s << "edges: " << options.edges << " edges on " << m << " contacts give " << rows
+      << " wrench rows under this contact model, more than " << kMaxWrenchRows;
     fail(s.str());
   }
 }
@@ -116,18 +141,32 @@ void validate_contact(const double* contact, const double* normal, const double*
 void fill_wrenches(const double* contacts, const double* normals, const double* tangents,
                    const Vec3& center, Index m, double mu, const WrenchOptions& options,
                    double* out) {
-  const int l = options.edges;
+  const ContactModel& model = options.contact;
+  const std::vector<Vec3> section = soft_section(model, options.edges);
+  double tangential = mu, torsion = model.type == ContactType::Soft ? model.gamma(mu) : 0.0;
+  if (options.circumscribed) {
+    const auto [ab, c] = section_circumscribe_factor(model, options.edges);
+    tangential *= ab;
+    torsion *= c;
+  }
+  const Index rows = static_cast<Index>(section.size());
   for (Index i = 0; i < m; ++i) {
     const Vec3 n = Eigen::Map<const Vec3>(normals + 3 * i).normalized();
     Vec3 t1, t2;
     if (tangents) tangent_frame(n, Eigen::Map<const Vec3>(tangents + 3 * i), t1, t2);
     else tangent_frame(n, default_tangent(n), t1, t2);
     const Vec3 r = options.torque_scale * (Eigen::Map<const Vec3>(contacts + 3 * i) - center);
-    for (int j = 0; j < l; ++j) {
-      const Vec3 f = cone_edge(n, t1, t2, mu, j, l);
-      Eigen::Map<Vec6> w(out + 6 * (i * l + j));
+    const Vec3 spin = options.torque_scale * torsion * n;
+    for (Index j = 0; j < rows; ++j) {
+      const Vec3& p = section[static_cast<size_t>(j)];
+      // Point contacts keep cone_edge's exact arithmetic (the paper's f_ij).
+      const Vec3 f = model.type == ContactType::Point && !options.circumscribed
+                         ? cone_edge(n, t1, t2, mu, static_cast<int>(j), options.edges)
+                         : Vec3(n + tangential * (p.x() * t1 + p.y() * t2));
+      Eigen::Map<Vec6> w(out + 6 * (i * rows + j));
       w.head<3>() = f;
       w.tail<3>() = r.cross(f);
+      if (p.z() != 0.0) w.tail<3>() += p.z() * spin;
     }
   }
 }
@@ -138,7 +177,8 @@ Wrenches wrench_points(const Grasp& g, double mu, const WrenchOptions& options) 
   validate(options);
   validate_mu(mu);
   const Index m = g.contacts.rows();
-  Wrenches w(m * options.edges, 6);
+  validate_rows(m, options);
+  Wrenches w(m * rows_per_contact(options.contact, options.edges), 6);
   detail::fill_wrenches(g.contacts.data(), g.normals.data(),
                         g.tangents ? g.tangents->data() : nullptr, g.center, m, mu, options,
                         w.data());

@@ -12,7 +12,7 @@ from fgrasp.constants import MAX_MAGNITUDE, QUALITY_REL_TOL
 from fgrasp.contact_surface import ContactSurface
 from fgrasp.mesh import Mesh, MeshWarning
 from fgrasp.options import QualityOptions
-from fgrasp.quality import force_closure, quality, wrenches
+from fgrasp.quality import force_closure, quality, quality_bounds, wrenches
 from fgrasp.sampling import sample_generic
 from fgrasp.sensitivity import (
     first_stable_index,
@@ -27,6 +27,7 @@ __all__ = [
     "wrenches",
     "quality",
     "force_closure",
+    "quality_bounds",
     "sample_generic",
     "sensitivity",
     "phi",

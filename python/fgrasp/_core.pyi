@@ -28,6 +28,27 @@ def quality_batch(
     mu_per_grasp: bool,
     threads: int,
     group: int = 1,
+    contact: str = "point",
+    soft_model: str = "decoupled",
+    torsion: float = 0.0,
+    torsion_per_mu: bool = False,
+    circumscribed: bool = False,
+) -> npt.NDArray[np.float64]: ...
+def nearest_point(
+    contacts: npt.NDArray[np.float64],
+    normals: npt.NDArray[np.float64],
+    mus: list[float],
+    centers: npt.NDArray[np.float64] | None,
+    tangents: npt.NDArray[np.float64] | None,
+    edges: int,
+    torque_scale: float,
+    mu_per_grasp: bool,
+    threads: int,
+    contact: str = "point",
+    soft_model: str = "decoupled",
+    torsion: float = 0.0,
+    torsion_per_mu: bool = False,
+    circumscribed: bool = False,
 ) -> npt.NDArray[np.float64]: ...
 def wrenches(
     contacts: npt.NDArray[np.float64],
@@ -37,6 +58,11 @@ def wrenches(
     tangents: npt.NDArray[np.float64] | None,
     edges: int,
     torque_scale: float,
+    contact: str = "point",
+    soft_model: str = "decoupled",
+    torsion: float = 0.0,
+    torsion_per_mu: bool = False,
+    circumscribed: bool = False,
 ) -> npt.NDArray[np.float64]: ...
 def sample_generic(
     count: int, contacts: int, radius: float, normals: str, seed: int, threads: int

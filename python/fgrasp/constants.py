@@ -20,6 +20,10 @@ __all__ = [
     "TORQUE_SCALE",
     "METHOD",
     "METHODS",
+    "CONTACT",
+    "CONTACTS",
+    "SOFT_MODEL",
+    "SOFT_MODELS",
     "MU",
     "SENSITIVITY_A",
     "SENSITIVITY_B",
@@ -58,6 +62,12 @@ TORQUE_SCALE = 1.0
 METHOD = "auto"
 """Quality algorithm: the fast certified path with qhull where it cannot certify."""
 METHODS = ("auto", "qhull", "fast")
+CONTACT = "point"
+"""Contact model: the paper's point contacts with Coulomb friction."""
+CONTACTS = ("point", "soft")
+SOFT_MODEL = "decoupled"
+"""Soft contacts: torsion bounded independently of the tangential force."""
+SOFT_MODELS = ("decoupled", "elliptic")
 
 # -- Defaults of sensitivity and Phi (Definition 3.1, Sec. III-A) -------------------------------
 MU = 0.6

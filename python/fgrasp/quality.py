@@ -7,10 +7,10 @@ import numpy.typing as npt
 
 from fgrasp import _core
 from fgrasp import _validate as v
-from fgrasp.constants import EDGES, METHOD, TORQUE_SCALE
+from fgrasp.constants import CONTACT, EDGES, METHOD, SOFT_MODEL, TORQUE_SCALE
 from fgrasp.options import QualityOptions
 
-__all__ = ["wrenches", "quality", "force_closure"]
+__all__ = ["wrenches", "quality", "force_closure", "quality_bounds"]
 
 WANTS = ("quality", "signed", "force_closure")
 
@@ -24,10 +24,12 @@ def evaluate(
     *,
     mu_per_grasp: bool = False,
     similar: int = 1,
+    circumscribed: bool = False,
 ) -> np.ndarray:
     """One core call for a canonical batch: ``(N, K)``, or ``(N, 1)`` with ``mu_per_grasp``.
 
-    ``want`` is one of ``WANTS``; force closure comes back as 1.0 / 0.0.
+    ``want`` is one of ``WANTS``; force closure comes back as 1.0 / 0.0. ``circumscribed``
+    takes the outer polytope of the true cones (`quality_bounds`).
     """
     return _core.quality_batch(
         grasps.contacts,
@@ -42,6 +44,8 @@ def evaluate(
         mu_per_grasp,
         v.threads(threads),
         v.count(similar, "similar", 1),
+        circumscribed=circumscribed,
+        **options.core_contact,
     )
 
 
@@ -61,8 +65,16 @@ def wrenches(
     center: npt.ArrayLike | None = None,
     torque_scale: float = TORQUE_SCALE,
     tangents: npt.ArrayLike | None = None,
+    contact: str = CONTACT,
+    soft_model: str = SOFT_MODEL,
+    torsion: float | None = None,
+    torsion_per_mu: float | None = None,
 ) -> np.ndarray:
     """Wrench points ``w_ij = (f_ij, torque_scale * (c_i - z) x f_ij)`` of one grasp (Sec. II-A).
+
+    Point contacts give one point per cone edge; soft contacts add the torsion
+    ``torque_scale * tau n_i`` to the torque of each point ``(f, tau)`` of their linearised limit
+    surface (``docs/algorithms/contacts.md`` lists the points of each model).
 
     Parameters
     ----------
@@ -82,11 +94,25 @@ def wrenches(
     tangents : (m, 3) float, optional
         First edge direction per contact, projected onto the tangent plane. Default: the
         coordinate axis with the smallest ``|n_k|`` projected onto the tangent plane.
+    contact : {"point", "soft"}
+        Point contacts (default, the paper's) or soft fingers with torsional friction
+        ``|tau_n| <= gamma f_n`` about the normal.
+    soft_model : {"decoupled", "elliptic"}
+        Soft contacts only. ``"decoupled"`` (default): ``|f_t| <= mu f_n`` and
+        ``|tau_n| <= gamma f_n`` apart, the ``2 l`` points ``(f_ij, +-gamma)`` per contact.
+        ``"elliptic"``: GraspIt!'s ``|f_t|^2 / mu^2 + tau_n^2 / gamma^2 <= f_n^2``, linearised
+        by ``l (2 r - 1) + 2`` points per contact, ``r = ceil(l / 4)`` latitude rings.
+    torsion : float, optional
+        Soft contacts: ``gamma`` > 0, a length in the units of the contacts, fixed in ``mu``.
+    torsion_per_mu : float, optional
+        Soft contacts: ``rho`` > 0 with ``gamma = rho mu`` (Dex-Net's convention). Soft contacts
+        take exactly one of ``torsion`` and ``torsion_per_mu``, point contacts neither.
 
     Returns
     -------
-    (m * edges, 6) float
-        Contact-major: rows ``i*l .. i*l+l-1`` belong to contact ``i``.
+    (m * rows, 6) float
+        Contact-major: each contact's ``rows`` points are consecutive (``rows = l`` for point
+        contacts).
     """
     g = v.grasp_batch(contacts, normals, center, tangents)
     if not g.single:
@@ -94,7 +120,14 @@ def wrenches(
     mus, scalar = v.friction_values(mu)
     if not scalar:
         raise v.fail("mu", "one friction value", mus)
-    options = QualityOptions(edges=edges, torque_scale=torque_scale)
+    options = QualityOptions(
+        edges=edges,
+        torque_scale=torque_scale,
+        contact=contact,
+        soft_model=soft_model,
+        torsion=torsion,
+        torsion_per_mu=torsion_per_mu,
+    )
     return _core.wrenches(
         g.contacts,
         g.normals,
@@ -103,6 +136,7 @@ def wrenches(
         g.tangents,
         options.edges,
         options.torque_scale,
+        **options.core_contact,
     )
 
 
@@ -115,6 +149,10 @@ def quality(
     center: npt.ArrayLike | None = None,
     torque_scale: float = TORQUE_SCALE,
     tangents: npt.ArrayLike | None = None,
+    contact: str = CONTACT,
+    soft_model: str = SOFT_MODEL,
+    torsion: float | None = None,
+    torsion_per_mu: float | None = None,
     signed: bool = False,
     method: str = METHOD,
     threads: int | None = None,
@@ -139,6 +177,9 @@ def quality(
     edges, center, torque_scale, tangents
         As in `wrenches`; ``center`` may be ``(3,)`` for all grasps or ``(N, 3)``; ``tangents``
         has the shape of ``normals``.
+    contact, soft_model, torsion, torsion_per_mu
+        The contact model, as in `wrenches`. Two soft contacts can be force-closed; two point
+        contacts never are.
     signed : bool
         Return ``Q^`` instead of ``Q``.
     method : {"auto", "qhull", "fast"}
@@ -163,15 +204,24 @@ def quality(
     Raises
     ------
     ValueError
-        On wrong shapes, NaN or inf, ``mu < 0``, ``edges < 3``, a zero normal or a tangent
-        parallel to its normal; the message names the argument (and the grasp and contact).
+        On wrong shapes, NaN or inf, ``mu < 0``, ``edges < 3``, a zero normal, a tangent
+        parallel to its normal or a contact model without (or with two) torsion values; the
+        message names the argument (and the grasp and contact).
     KeyboardInterrupt
         Long batches run without the GIL and stop on Ctrl-C.
     """
     g = v.grasp_batch(contacts, normals, center, tangents)
     mus, scalar_mu = v.friction_values(mu)
     want = "signed" if v.flag(signed, "signed") else "quality"
-    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
+    options = QualityOptions(
+        edges=edges,
+        torque_scale=torque_scale,
+        method=method,
+        contact=contact,
+        soft_model=soft_model,
+        torsion=torsion,
+        torsion_per_mu=torsion_per_mu,
+    )
     q = evaluate(g, mus, want, options, threads, similar=similar)
     return _shape_result(q, g.single, scalar_mu)
 
@@ -185,6 +235,10 @@ def force_closure(
     center: npt.ArrayLike | None = None,
     torque_scale: float = TORQUE_SCALE,
     tangents: npt.ArrayLike | None = None,
+    contact: str = CONTACT,
+    soft_model: str = SOFT_MODEL,
+    torsion: float | None = None,
+    torsion_per_mu: float | None = None,
     method: str = METHOD,
     threads: int | None = None,
     similar: int = 1,
@@ -196,7 +250,85 @@ def force_closure(
     """
     g = v.grasp_batch(contacts, normals, center, tangents)
     mus, scalar_mu = v.friction_values(mu)
-    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
+    options = QualityOptions(
+        edges=edges,
+        torque_scale=torque_scale,
+        method=method,
+        contact=contact,
+        soft_model=soft_model,
+        torsion=torsion,
+        torsion_per_mu=torsion_per_mu,
+    )
     fc = evaluate(g, mus, "force_closure", options, threads, similar=similar) > 0
     out = _shape_result(fc, g.single, scalar_mu)
     return bool(out) if isinstance(out, bool) else out
+
+
+def quality_bounds(
+    contacts: npt.ArrayLike,
+    normals: npt.ArrayLike,
+    mu: float | npt.ArrayLike,
+    *,
+    edges: int = EDGES,
+    center: npt.ArrayLike | None = None,
+    torque_scale: float = TORQUE_SCALE,
+    tangents: npt.ArrayLike | None = None,
+    contact: str = CONTACT,
+    soft_model: str = SOFT_MODEL,
+    torsion: float | None = None,
+    torsion_per_mu: float | None = None,
+    signed: bool = False,
+    method: str = METHOD,
+    threads: int | None = None,
+) -> tuple[float, float] | tuple[np.ndarray, np.ndarray]:
+    """Certified bounds ``(lower, upper)`` on the quality of the true (circular) friction cones.
+
+    The ``edges``-edge polytope of `quality` is inscribed in each contact's true limit surface,
+    so its ``Q`` is the lower bound; the circumscribed polytope (the cone of ``mu / cos(pi / l)``
+    for point and decoupled soft contacts, whose torsion segment is exact; the scaled outer
+    polytope of the ellipsoid for elliptic ones) gives the upper bound. ``Q`` of the true cones
+    lies in ``[lower, upper]``, and both ends converge to it as ``edges`` grows.
+
+    With ``signed=True`` the bounds are on the signed quality of the true cones,
+    ``min_{|v| = 1} max_{w in W} <w, v>``: the inradius about the origin when force-closed,
+    ``-dist(0, conv W)`` otherwise. Lower end: ``Q^`` of the inscribed polytope where it is
+    force-closed, else ``-|x|`` for Wolfe's nearest point ``x`` of its hull; upper end: ``Q^``
+    of the circumscribed polytope (``docs/algorithms/contacts.md``).
+
+    Takes the arguments of `quality` (without ``similar``).
+
+    Returns
+    -------
+    (float, float) or two arrays of the shape `quality` returns
+    """
+    g = v.grasp_batch(contacts, normals, center, tangents)
+    mus, scalar_mu = v.friction_values(mu)
+    want = "signed" if v.flag(signed, "signed") else "quality"
+    options = QualityOptions(
+        edges=edges,
+        torque_scale=torque_scale,
+        method=method,
+        contact=contact,
+        soft_model=soft_model,
+        torsion=torsion,
+        torsion_per_mu=torsion_per_mu,
+    )
+    lower = evaluate(g, mus, want, options, threads)
+    upper = evaluate(g, mus, want, options, threads, circumscribed=True)
+    if want == "signed":
+        outside = ~(evaluate(g, mus, "force_closure", options, threads) > 0)
+        if np.any(outside):
+            dist = _core.nearest_point(
+                g.contacts,
+                g.normals,
+                np.asarray(mus, dtype=float).tolist(),
+                g.center,
+                g.tangents,
+                options.edges,
+                options.torque_scale,
+                False,
+                v.threads(threads),
+                **options.core_contact,
+            )
+            lower = np.where(outside, np.minimum(-dist, 0.0), lower)
+    return _shape_result(lower, g.single, scalar_mu), _shape_result(upper, g.single, scalar_mu)

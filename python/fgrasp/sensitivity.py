@@ -1,7 +1,8 @@
 """Friction sensitivity S, the score Phi and the minimum friction (paper Sec. III-A).
 
 All of them rest on one fact: ``Q_mu`` is non-decreasing in ``mu`` (the cones are nested; the
-proof is in ``docs/algorithms/sensitivity.md``). So force closure is monotone along any friction
+proof is in ``docs/algorithms/sensitivity.md``, for soft contacts in
+``docs/algorithms/contacts.md``). So force closure is monotone along any friction
 grid, its first stable index is found by bisection with cheap force-closure tests, and the mean
 of slopes of Definition 3.1 telescopes to two quality values.
 """
@@ -13,6 +14,7 @@ import numpy.typing as npt
 
 from fgrasp import _validate as v
 from fgrasp.constants import (
+    CONTACT,
     EDGES,
     MAX_MAGNITUDE,
     METHOD,
@@ -22,6 +24,7 @@ from fgrasp.constants import (
     SENSITIVITY_A,
     SENSITIVITY_B,
     SENSITIVITY_N,
+    SOFT_MODEL,
     TORQUE_SCALE,
 )
 from fgrasp.options import QualityOptions
@@ -114,6 +117,10 @@ def first_stable_index(
     center: npt.ArrayLike | None = None,
     torque_scale: float = TORQUE_SCALE,
     tangents: npt.ArrayLike | None = None,
+    contact: str = CONTACT,
+    soft_model: str = SOFT_MODEL,
+    torsion: float | None = None,
+    torsion_per_mu: float | None = None,
     method: str = METHOD,
     threads: int | None = None,
 ) -> int | np.ndarray:
@@ -122,7 +129,8 @@ def first_stable_index(
     Stable: force-closed (``Q > 0`` under the tolerance of `fgrasp.quality`), or ``Q > q_min``.
     Found by bisection (``Q`` is non-decreasing in ``mu``): about ``log2(K) + 1`` evaluations per
     grasp instead of ``K``. ``len(mus)`` means "never"; the grasp is stable at ``mus[j]``
-    exactly for ``j >= index``.
+    exactly for ``j >= index``. Soft contacts: ``gamma`` follows ``mus`` only for
+    ``torsion_per_mu``.
 
     Parameters
     ----------
@@ -132,6 +140,8 @@ def first_stable_index(
         A quality threshold (e.g. 0.001 for the paper's W'); default: force closure.
     edges, center, torque_scale, tangents, method, threads
         As in `fgrasp.quality`.
+    contact, soft_model, torsion, torsion_per_mu
+        The contact model, as in `fgrasp.quality`.
 
     Returns
     -------
@@ -142,7 +152,15 @@ def first_stable_index(
         raise v.fail("mus", "a non-empty, strictly increasing array", grid)
     if q_min is not None:
         q_min = v.real(q_min, "q_min", minimum=0.0)
-    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
+    options = QualityOptions(
+        edges=edges,
+        torque_scale=torque_scale,
+        method=method,
+        contact=contact,
+        soft_model=soft_model,
+        torsion=torsion,
+        torsion_per_mu=torsion_per_mu,
+    )
     g = v.grasp_batch(contacts, normals, center, tangents)
     first = _first_index(g, grid, len(grid) - 1, options, threads, q_min)
     first = np.where(first < 0, len(grid), first)
@@ -161,6 +179,10 @@ def sensitivity(
     center: npt.ArrayLike | None = None,
     torque_scale: float = TORQUE_SCALE,
     tangents: npt.ArrayLike | None = None,
+    contact: str = CONTACT,
+    soft_model: str = SOFT_MODEL,
+    torsion: float | None = None,
+    torsion_per_mu: float | None = None,
     method: str = METHOD,
     threads: int | None = None,
 ) -> float | np.ndarray:
@@ -170,6 +192,9 @@ def sensitivity(
     ``k_i = (Q(x_{i+1}) - Q(x_i)) / delta``: ``S = mean(k_m, ..., k_{n-1})`` where ``m`` is the
     first index in ``0..n-1`` with ``Q(x_m) != 0`` (force-closed under the tolerance of
     `fgrasp.quality`), and ``S = 0`` when there is none.
+
+    Soft contacts: the grid varies ``mu``, and ``gamma`` with it only when given as
+    ``torsion_per_mu`` (``gamma = rho mu``); a ``torsion`` stays fixed along the grid.
 
     Parameters
     ----------
@@ -186,6 +211,8 @@ def sensitivity(
         ``log2(n) + 3`` cheap evaluations instead of ``n + 1``, the same value.
     edges, center, torque_scale, tangents, method, threads
         As in `fgrasp.quality`.
+    contact, soft_model, torsion, torsion_per_mu
+        The contact model, as in `fgrasp.quality`.
 
     Returns
     -------
@@ -194,7 +221,15 @@ def sensitivity(
     """
     a, b, n = v.friction_interval(a, b, n)
     algorithm = v.choice(algorithm, "algorithm", ALGORITHMS)
-    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
+    options = QualityOptions(
+        edges=edges,
+        torque_scale=torque_scale,
+        method=method,
+        contact=contact,
+        soft_model=soft_model,
+        torsion=torsion,
+        torsion_per_mu=torsion_per_mu,
+    )
     g = v.grasp_batch(contacts, normals, center, tangents)
     s = sensitivity_of(g, a, b, n, algorithm, options, threads)
     return float(s[0]) if g.single else s
@@ -245,6 +280,10 @@ def phi(
     center: npt.ArrayLike | None = None,
     torque_scale: float = TORQUE_SCALE,
     tangents: npt.ArrayLike | None = None,
+    contact: str = CONTACT,
+    soft_model: str = SOFT_MODEL,
+    torsion: float | None = None,
+    torsion_per_mu: float | None = None,
     method: str = METHOD,
     threads: int | None = None,
 ) -> float | np.ndarray:
@@ -253,6 +292,8 @@ def phi(
     Where ``S = 0``: ``Phi = 0`` if ``Q_mu = 0`` (never force-closed on the grid: a useless
     grasp), and ``Phi = inf`` if ``Q_mu > 0`` (stable, with a quality that does not change with
     friction on ``[a, b]``: the best possible score). Never NaN (see `phi_from`).
+    With soft contacts ``S`` varies ``gamma`` along with ``mu`` only for ``torsion_per_mu``
+    (see `sensitivity`).
 
     Takes the arguments of `sensitivity` and one friction value ``mu``.
 
@@ -265,7 +306,15 @@ def phi(
         raise v.fail("mu", "one friction value", mus)
     a, b, n = v.friction_interval(a, b, n)
     algorithm = v.choice(algorithm, "algorithm", ALGORITHMS)
-    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
+    options = QualityOptions(
+        edges=edges,
+        torque_scale=torque_scale,
+        method=method,
+        contact=contact,
+        soft_model=soft_model,
+        torsion=torsion,
+        torsion_per_mu=torsion_per_mu,
+    )
     g = v.grasp_batch(contacts, normals, center, tangents)
     out = phi_of(g, float(mus[0]), a, b, n, algorithm, options, threads)
     return float(out[0]) if g.single else out
@@ -296,6 +345,10 @@ def min_friction(
     center: npt.ArrayLike | None = None,
     torque_scale: float = TORQUE_SCALE,
     tangents: npt.ArrayLike | None = None,
+    contact: str = CONTACT,
+    soft_model: str = SOFT_MODEL,
+    torsion: float | None = None,
+    torsion_per_mu: float | None = None,
     method: str = METHOD,
     threads: int | None = None,
 ) -> float | np.ndarray:
@@ -305,7 +358,9 @@ def min_friction(
     tests, to an absolute tolerance ``tol`` (or until the bracket is one ulp wide, whichever
     comes first). The value returned is the upper end of the final bracket, so the grasp is
     force-closed there; the true threshold lies within ``tol`` below it. The cone is the
-    linearised one with ``edges`` edges, as everywhere in fgrasp.
+    linearised one with ``edges`` edges, as everywhere in fgrasp. Soft contacts: the search
+    varies ``mu``, and ``gamma = rho mu`` with it for ``torsion_per_mu``; a ``torsion`` stays
+    fixed (and two soft contacts with a fixed ``gamma`` may need very little ``mu``).
 
     Parameters
     ----------
@@ -316,6 +371,8 @@ def min_friction(
         Absolute tolerance, > 0.
     edges, center, torque_scale, tangents, method, threads
         As in `fgrasp.quality`.
+    contact, soft_model, torsion, torsion_per_mu
+        The contact model, as in `fgrasp.quality`.
 
     Returns
     -------
@@ -324,7 +381,15 @@ def min_friction(
     """
     mu_max = v.positive(mu_max, "mu_max", MAX_MAGNITUDE)
     tol = v.positive(tol, "tol", None)
-    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
+    options = QualityOptions(
+        edges=edges,
+        torque_scale=torque_scale,
+        method=method,
+        contact=contact,
+        soft_model=soft_model,
+        torsion=torsion,
+        torsion_per_mu=torsion_per_mu,
+    )
     g = v.grasp_batch(contacts, normals, center, tangents)
     count = len(g)
     out = np.full(count, np.inf)

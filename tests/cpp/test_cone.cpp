@@ -3,6 +3,7 @@
 
 #include "fgrasp/cone.hpp"
 #include "fgrasp/grasp.hpp"
+#include "fgrasp/quality.hpp"
 #include "fgrasp/tolerance.hpp"
 #include "helpers.hpp"
 
@@ -100,4 +101,56 @@ TEST_CASE("edges and contacts per grasp are bounded, with messages naming the ar
   const Grasp many = test::random_grasp(rng, kMaxContacts + 1);
   REQUIRE(message([&] { wrench_points(many, 0.5); }) ==
           "contacts: expected at most 256 contacts per grasp, got 257");
+}
+
+TEST_CASE("soft contacts: rows per contact, torsion points and the bad models") {
+  Grasp g;
+  g.contacts.resize(2, 3);
+  g.normals.resize(2, 3);
+  g.contacts << 0.1, 0, 0, -0.1, 0, 0;
+  g.normals << -1, 0, 0, 1, 0, 0;
+  WrenchOptions o;
+  o.edges = 8;
+  o.contact.type = ContactType::Soft;
+  o.contact.torsion = 0.25;
+  const Wrenches point = wrench_points(g, 0.5);
+  const Wrenches decoupled = wrench_points(g, 0.5, o);
+  REQUIRE(decoupled.rows() == 2 * 16);
+  for (Index i = 0; i < 2; ++i)
+    for (Index j = 0; j < 8; ++j)
+      for (int sign : {0, 1}) {
+        const auto w = decoupled.row(i * 16 + sign * 8 + j);
+        // The point contact's wrench plus the torsion +-gamma n_i.
+        REQUIRE((w.head<3>() - point.row(i * 8 + j).head<3>()).norm() < 1e-15);
+        const Vec3 spin = (sign ? -0.25 : 0.25) * g.normals.row(i).transpose();
+        REQUIRE(
+            (w.tail<3>().transpose() - point.row(i * 8 + j).tail<3>().transpose() - spin).norm() <
+            1e-15);
+      }
+  o.contact.soft_model = SoftModel::Elliptic;
+  REQUIRE(wrench_points(g, 0.5, o).rows() == 2 * (8 * 3 + 2));
+  REQUIRE(rows_per_contact(o.contact, 3) == 5);
+  REQUIRE(rows_per_contact(o.contact, 16) == 114);
+  // Two antipodal soft contacts are force-closed, two point contacts never.
+  REQUIRE(evaluate(wrench_points(g, 0.5, o), Method::Qhull, Want::Signed).force_closed);
+  REQUIRE(evaluate(wrench_points(g, 0.5, o), Method::Fast, Want::Quality).force_closed);
+  REQUIRE(!evaluate(point, Method::Qhull, Want::Signed).force_closed);
+
+  using test::invalid_argument_of;
+  WrenchOptions bad = o;
+  bad.contact.torsion = 0.0;
+  REQUIRE_THAT(invalid_argument_of([&] { wrench_points(g, 0.5, bad); }),
+               Catch::StartsWith("torsion:"));
+  bad.contact.torsion_per_mu = true;
+  bad.contact.torsion = NAN;
+  REQUIRE_THAT(invalid_argument_of([&] { wrench_points(g, 0.5, bad); }),
+               Catch::StartsWith("torsion_per_mu:"));
+  bad = WrenchOptions{};
+  bad.contact.torsion = 0.1;
+  REQUIRE_THAT(invalid_argument_of([&] { wrench_points(g, 0.5, bad); }),
+               Catch::StartsWith("torsion:"));
+  bad = o;
+  bad.edges = kMaxEdges;
+  REQUIRE_THAT(invalid_argument_of([&] { wrench_points(g, 0.5, bad); }),
+               Catch::StartsWith("edges:"));
 }

@@ -45,7 +45,11 @@ struct Tally {
 // Compares every fast method and want with the qhull oracle on one case.
 void compare(const Case& c, Tally& t) {
   const Wrenches w = wrench_points(c.grasp, c.mu, c.options);
-  const ContactLayout layout{c.grasp.contacts.data(), c.grasp.contacts.rows(), c.options.edges};
+  // Soft contacts get no layout: the pair test and the two-contact shortcut are point-only.
+  const ContactLayout layout =
+      c.options.contact.type == ContactType::Point
+          ? ContactLayout{c.grasp.contacts.data(), c.grasp.contacts.rows(), c.options.edges}
+          : ContactLayout{};
   const QualityResult ref = evaluate(w, Method::Qhull, Want::Signed, layout);
   const double band = quality_tolerance(w);
   ++t.cases;
@@ -172,6 +176,25 @@ TEST_CASE("fast path = qhull on random D(2) grasps, 2-6 contacts, l = 4..16") {
     compare(random_case(rng, shape[0], shape[1], mus[(k / 18) % 6]), t);
   }
   report(t, "random");
+}
+
+TEST_CASE("fast path = qhull on soft contacts, decoupled and elliptic, 2-4 contacts") {
+  std::mt19937_64 rng(311);
+  const double mus[] = {0.0, 0.2, 0.6, 1.2};
+  const double torsions[] = {0.05, 0.3, 1.0};
+  const int shapes[][2] = {{2, 4}, {2, 8}, {3, 4}, {3, 6}, {3, 8}, {4, 4}};
+  Tally t;
+  for (int k = 0; k < 1500; ++k) {
+    const auto& shape = shapes[k % 6];
+    Case c = random_case(rng, shape[0], shape[1], mus[(k / 6) % 4]);
+    c.options.contact.type = ContactType::Soft;
+    c.options.contact.soft_model = k % 2 ? SoftModel::Elliptic : SoftModel::Decoupled;
+    c.options.contact.torsion = torsions[(k / 24) % 3];
+    c.options.contact.torsion_per_mu = (k / 72) % 2 == 1;
+    compare(c, t);
+  }
+  CHECK(t.force_closed > 100);
+  report(t, "soft");
 }
 
 TEST_CASE("fast path = qhull on force-closed grasps") {

@@ -121,3 +121,33 @@ def test_batches_do_not_depend_on_the_thread_count(cases, mu):
         one = fgrasp.quality(c, n, [mu, 2 * mu + 0.1], signed=want == "signed", threads=1, **kw)
         two = fgrasp.quality(c, n, [mu, 2 * mu + 0.1], signed=want == "signed", threads=2, **kw)
         assert np.array_equal(one, two)
+
+
+soft_models = st.sampled_from(
+    [
+        dict(contact="soft", torsion=0.2),
+        dict(contact="soft", torsion_per_mu=0.5),
+        dict(contact="soft", soft_model="elliptic", torsion=0.2),
+        dict(contact="soft", soft_model="elliptic", torsion_per_mu=0.5),
+    ]
+)
+
+
+@FUZZ
+@given(grasps, st.lists(frictions, min_size=2, max_size=4, unique=True), soft_models)
+def test_soft_contacts_give_one_answer_that_grows_with_mu(case, mus, model):
+    mus = sorted(mus)
+    kw = {**case.kw, **model, "edges": min(case.edges, 8)}
+    tol = _band(case, mus[-1]) + 1e-9 * max(1.0, kw.get("torsion", 0) + mus[-1])
+    signed = [
+        fgrasp.quality(case.contacts, case.normals, mus, signed=True, method=m, **kw)
+        for m in METHODS
+    ]
+    closed = [
+        fgrasp.force_closure(case.contacts, case.normals, mus, method=m, **kw) for m in METHODS
+    ]
+    assert np.max(np.ptp(signed, axis=0)) <= tol, (case.family, model, signed)
+    assert all(np.array_equal(c, closed[0]) for c in closed)
+    q = fgrasp.quality(case.contacts, case.normals, mus, **kw)
+    assert np.all(np.diff(q) >= -tol)
+    assert np.array_equal(q > 0, closed[0])

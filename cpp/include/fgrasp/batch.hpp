@@ -37,8 +37,8 @@ struct BatchOptions {
 /// true to stop (the batch then returns false and the output is partial).
 using InterruptPoll = std::function<bool(Index done)>;
 
-/// Checks every grasp of the batch (finite values, non-zero normals, tangents not parallel) and
-/// the limits of tolerance.hpp (edges, contacts per grasp).
+/// Checks every grasp of the batch (finite values, non-zero normals, tangents not parallel), the
+/// contact model and the limits of tolerance.hpp (edges, contacts per grasp, wrench rows).
 /// @throws std::invalid_argument naming the argument and the first offending grasp and contact.
 void validate(const GraspBatchView& batch, const std::vector<double>& mus,
               const WrenchOptions& options);
@@ -51,12 +51,20 @@ bool quality_batch(const GraspBatchView& batch, const std::vector<double>& mus,
                    const BatchOptions& options, Want want, MatrixRM& out,
                    const InterruptPoll& poll = {});
 
-/// Wrench points of grasp g of a batch at friction mu ((m * edges) x 6).
+/// |x| for Wolfe's minimum-norm point x of conv W, for every grasp at every friction value into
+/// `out` (N x K as quality_batch; only options.wrench, threads and mu_per_grasp are read). x is a
+/// point of conv W, so |x| >= dist(0, conv W), with equality where the iteration converged; the
+/// lower end of the signed quality_bounds outside force closure (docs/algorithms/contacts.md).
+/// Validates first (see validate).
+void nearest_point_batch(const GraspBatchView& batch, const std::vector<double>& mus,
+                         const BatchOptions& options, MatrixRM& out);
+
+/// Wrench points of grasp g of a batch at friction mu ((m * rows_per_contact) x 6, cone.hpp).
 Wrenches wrench_points(const GraspBatchView& batch, Index g, double mu,
                        const WrenchOptions& options);
 
 /// Wrench points of every grasp of a batch at friction mu, stacked grasp-major
-/// ((N * m * edges) x 6). Validates first (see validate).
+/// ((N * m * rows_per_contact) x 6). Validates first (see validate).
 /// @throws std::invalid_argument as validate.
 Wrenches wrench_points(const GraspBatchView& batch, double mu, const WrenchOptions& options);
 

@@ -2,6 +2,7 @@
 // A grasp g = (c_1..c_m, n_1..n_m, z) and the wrench points of its linearised cones.
 #include <optional>
 
+#include "fgrasp/cone.hpp"
 #include "fgrasp/types.hpp"
 
 namespace fgrasp {
@@ -19,13 +20,20 @@ struct Grasp {
 struct WrenchOptions {
   int edges = 8;              ///< cone edges l per contact, in [3, kMaxEdges]
   double torque_scale = 1.0;  ///< torque multiplier (GraspIt: 1 / max radius); the paper uses 1
+  ContactModel contact;       ///< point (the paper's) or soft contacts (cone.hpp)
+  /// The circumscribed polytope of the true limit surface instead of the inscribed one (cone
+  /// sections scaled by section_circumscribe_factor): the upper end of quality_bounds.
+  bool circumscribed = false;
 };
 
-/// The wrench points w_ij = (f_ij, torque_scale * (c_i - z) x f_ij), (m * edges, 6), contact-major
-/// (rows i*l .. i*l + l - 1 belong to contact i). Paper Sec. II-A.
+/// The wrench points of a grasp, (m * rows_per_contact(contact, edges), 6), contact-major (the
+/// rows of contact i are consecutive). Point contacts: w_ij = (f_ij, s (c_i - z) x f_ij), one per
+/// cone edge (paper Sec. II-A, s = torque_scale); soft contacts: w = (f, s (c_i - z) x f + s tau
+/// n_i) over the points (f, tau) of soft_section (docs/algorithms/contacts.md).
 /// @throws std::invalid_argument on bad shapes, non-finite values, mu < 0, edges outside
-///         [3, kMaxEdges], more than kMaxContacts contacts, a zero normal or a tangent parallel
-///         to its normal (messages name the argument).
+///         [3, kMaxEdges], more than kMaxContacts contacts, more than kMaxWrenchRows rows, a bad
+///         contact model, a zero normal or a tangent parallel to its normal (messages name the
+///         argument).
 Wrenches wrench_points(const Grasp& grasp, double mu, const WrenchOptions& options = {});
 
 /// Checks a grasp's shapes and values; the message names the offending argument.
@@ -33,6 +41,10 @@ Wrenches wrench_points(const Grasp& grasp, double mu, const WrenchOptions& optio
 void validate(const Grasp& grasp);
 void validate(const WrenchOptions& options);
 void validate_mu(double mu);
+
+/// Checks that m contacts under these options give at most kMaxWrenchRows wrench rows.
+/// @throws std::invalid_argument "edges: ..." otherwise.
+void validate_rows(Index m, const WrenchOptions& options);
 
 namespace detail {
 /// Checks the number of contacts of a grasp against kMaxContacts (tolerance.hpp).

@@ -70,6 +70,9 @@ enum class Want {
 /// How a wrench set was built, when the caller knows it: contact-major rows, `edges` rows per
 /// contact, contact i at contacts[3 i .. 3 i + 2]. It lets the fast path run the contact-pair
 /// test (docs/algorithms/fast-quality.md, step 2). A default (empty) layout disables the test.
+/// Point contacts only: the test and the two-contact shortcut of step 1 assume that no wrench
+/// turns about the line between two contacts, which soft contacts' torsion does; give wrench sets
+/// of soft contacts the empty layout.
 struct ContactLayout {
   const double* contacts = nullptr;  ///< (m, 3) row-major contact points c_i, or null
   Index count = 0;                   ///< m

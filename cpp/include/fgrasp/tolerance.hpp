@@ -42,6 +42,9 @@ inline constexpr double kMaxMagnitude = 1e50;
 inline constexpr int kMaxEdges = 1024;
 inline constexpr int kMaxContacts = 256;
 inline constexpr Index kMaxSamples = 2147483647;  // 2^31 - 1
+/// The most wrench rows of one grasp (kMaxEdges * kMaxContacts, what point contacts can reach):
+/// soft contacts have more rows per contact (cone.hpp, rows_per_contact) and meet it sooner.
+inline constexpr Index kMaxWrenchRows = Index{kMaxEdges} * kMaxContacts;
 
 /// Absolute tolerance band for a wrench set: kQualityRelTol * max(1, max row norm).
 /// The floor of 1 keeps the band meaningful for tiny wrench sets (forces have unit normal
