@@ -268,3 +268,24 @@ def test_too_many_soft_rows_are_refused():
     soft = dict(contact="soft", soft_model="elliptic", torsion=0.1)
     with pytest.raises(ValueError, match="^edges:"):
         fgrasp.quality(c, n, 0.5, edges=1024, **soft)
+
+
+def test_surfaces_and_synthesis_evaluate_the_soft_model_of_their_options():
+    from fgrasp import surfaces as fs
+    from fgrasp import synthesis
+
+    s = fs.SURFACES["twisted_tube"]
+    soft = dict(contact="soft", soft_model="elliptic", torsion_per_mu=0.05)
+    options = fgrasp.QualityOptions(**soft)
+    r = fs.evaluate_triples(s, 6, seed=3, with_sensitivity=False, options=options)
+    for t in range(len(r.triples)):
+        uv = r.uv[r.triples[t]]
+        kw = dict(center=s.center_of_mass, tangents=s.cone_tangent(uv), method="qhull")
+        assert r.q[t] == pytest.approx(fgrasp.quality(s.point(uv), s.normal(uv), 0.6, **kw, **soft))
+    assert np.any(r.q > fs.evaluate_triples(s, 6, seed=3, with_sensitivity=False).q)
+    start = r.uv[r.triples[:2]]
+    out = synthesis.ascend(s, start, 0.6, steps=2, delta=0.05, return_values=True, options=options)
+    uv = out.coords[0]
+    kw = dict(center=s.center_of_mass, tangents=s.cone_tangent(uv))
+    value = fgrasp.quality(s.point(uv), s.normal(uv), 0.6, signed=True, **kw, **soft)
+    assert out.values[-1][0] == pytest.approx(value, abs=1e-12)
