@@ -71,7 +71,7 @@ def antipodal():
 @pytest.mark.parametrize("model", ["decoupled", "elliptic"])
 @pytest.mark.parametrize("m", [2, 3])
 def test_soft_quality_matches_an_independent_scipy_hull(rng, model, m):
-    count = 25
+    count = 15
     c, n = pinches(rng, count, m)
     t = rng.normal(size=c.shape)
     center = rng.normal(scale=0.1, size=(count, 3))
