@@ -19,7 +19,7 @@ from fgrasp.gradient import (
 )
 from fgrasp.mesh import Mesh, MeshWarning
 from fgrasp.options import QualityOptions
-from fgrasp.quality import force_closure, quality, wrenches
+from fgrasp.quality import force_closure, quality, quality_bounds, wrenches
 from fgrasp.robust import RobustQuality, robust_quality
 from fgrasp.sampling import sample_generic
 from fgrasp.scoring.pipeline import score
@@ -36,6 +36,7 @@ __all__ = [
     "wrenches",
     "quality",
     "force_closure",
+    "quality_bounds",
     "quality_gradient",
     "unresisted_wrench",
     "sensitivity_gradient",
