@@ -7,6 +7,7 @@ then come for free.
 
 from __future__ import annotations
 
+from fgrasp.experiments.acronym import ACRONYM_LABELS
 from fgrasp.experiments.base import Experiment
 from fgrasp.experiments.dirichlet import DIRICHLET_MODEL
 from fgrasp.experiments.generic import GENERIC_SENSITIVITY, GENERIC_STABILITY
@@ -24,6 +25,7 @@ EXPERIMENTS: tuple[Experiment, ...] = (
     FIG1_TWISTED_TUBE,  # Sec. IV-C and Fig. 1; Fig. 6 runs before Fig. 1 needs it
     *SYNTHESIS_EXPERIMENTS,  # Sec. IV-D and IV-E: Figs. 7-10
     *MESH_EXPERIMENTS,  # beyond the paper: meshes
+    ACRONYM_LABELS,  # beyond the paper: parallel-jaw grasps against physics labels
     PHYSICS_CHECK,  # beyond the paper: MuJoCo against min friction and Phi
 )
 
