@@ -55,11 +55,12 @@ struct ContactGradient {
   double torque_scale = 0.0;
 };
 
-/// A contact model: how one contact's data becomes its wrench rows, and the pull-back of a
-/// derivative with respect to those rows to the contact's data (the vector-Jacobian product of
-/// the rows' derivatives). A second model (soft fingers) implements the same two functions.
-struct ContactModel {
-  virtual ~ContactModel() = default;
+/// A contact's wrench rows as a function of its data: how one contact becomes its rows, and the
+/// pull-back of a derivative with respect to those rows to the contact's data (the vector-Jacobian
+/// product of the rows' derivatives). A second model (soft fingers) implements the same two
+/// functions. (cone.hpp's ContactModel is the contact model's options.)
+struct WrenchModel {
+  virtual ~WrenchModel() = default;
   /// Rows per contact.
   virtual int rows(const WrenchOptions& options) const = 0;
   /// The contact's rows(options) x 6 wrench rows, row-major, into `out`.
@@ -74,7 +75,7 @@ struct ContactModel {
 /// The point contact of the linearised Coulomb cone (paper Sec. II-A): rows
 /// w_ij = (f_ij, s (c - z) x f_ij) with f_ij = n^ + mu (cos phi_j t1 + sin phi_j t2), n^ = n / |n|,
 /// t1 the normalised projection of t onto the tangent plane, t2 = n^ x t1, as fill_wrenches.
-struct PointContact final : ContactModel {
+struct PointContact final : WrenchModel {
   int rows(const WrenchOptions& options) const override { return options.edges; }
   void wrenches(const ContactData& c, double mu, const WrenchOptions& options,
                 double* out) const override;
