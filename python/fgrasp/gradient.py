@@ -14,12 +14,14 @@ import numpy.typing as npt
 from fgrasp import _core
 from fgrasp import _validate as v
 from fgrasp.constants import (
+    CONTACT,
     EDGES,
     METHOD,
     MU,
     SENSITIVITY_A,
     SENSITIVITY_B,
     SENSITIVITY_N,
+    SOFT_MODEL,
     TORQUE_SCALE,
 )
 from fgrasp.options import QualityOptions
@@ -81,12 +83,19 @@ def _batch_gradient(g: v.GraspBatch, mus: np.ndarray, options: QualityOptions, t
     )
 
 
-def _core_gradient(contacts, normals, mu, edges, center, torque_scale, tangents, method, threads):
+def _gradient_options(**keywords) -> QualityOptions:
+    """The options of a gradient function: those of `fgrasp.quality`, for point contacts."""
+    options = QualityOptions(**keywords)
+    if options.contact != "point":
+        raise v.fail("contact", "'point' (soft contacts have no exact gradient yet)", "soft")
+    return options
+
+
+def _core_gradient(contacts, normals, mu, center, tangents, options, threads):
     g = v.grasp_batch(contacts, normals, center, tangents)
     mus, scalar = v.friction_values(mu)
     if not scalar and len(mus) != len(g):
         raise v.fail("mu", f"one friction value or one per grasp ({len(g)})", mus)
-    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
     return g, _batch_gradient(g, mus, options, threads)
 
 
@@ -112,6 +121,10 @@ def quality_gradient(
     center: npt.ArrayLike | None = None,
     torque_scale: float = TORQUE_SCALE,
     tangents: npt.ArrayLike | None = None,
+    contact: str = CONTACT,
+    soft_model: str = SOFT_MODEL,
+    torsion: float | None = None,
+    torsion_per_mu: float | None = None,
     method: str = METHOD,
     threads: int | None = None,
 ) -> QualityGradient:
@@ -128,6 +141,9 @@ def quality_gradient(
     ----------
     contacts, normals, edges, center, torque_scale, tangents, method, threads
         As in `fgrasp.quality`.
+    contact, soft_model, torsion, torsion_per_mu
+        The contact model, as in `fgrasp.quality`: point contacts only (``ValueError`` for
+        ``contact="soft"``).
     mu : float or (N,) float
         One friction coefficient for all grasps, or one per grasp.
 
@@ -141,9 +157,16 @@ def quality_gradient(
     ValueError
         As `fgrasp.quality`, and for a ``mu`` array whose length is not the number of grasps.
     """
-    g, out = _core_gradient(
-        contacts, normals, mu, edges, center, torque_scale, tangents, method, threads
+    options = _gradient_options(
+        edges=edges,
+        torque_scale=torque_scale,
+        method=method,
+        contact=contact,
+        soft_model=soft_model,
+        torsion=torsion,
+        torsion_per_mu=torsion_per_mu,
     )
+    g, out = _core_gradient(contacts, normals, mu, center, tangents, options, threads)
     return _result(g, {k: out[k] for k in ("value", *_FIELDS, "kink")})
 
 
@@ -156,6 +179,10 @@ def unresisted_wrench(
     center: npt.ArrayLike | None = None,
     torque_scale: float = TORQUE_SCALE,
     tangents: npt.ArrayLike | None = None,
+    contact: str = CONTACT,
+    soft_model: str = SOFT_MODEL,
+    torsion: float | None = None,
+    torsion_per_mu: float | None = None,
     method: str = METHOD,
     threads: int | None = None,
 ) -> np.ndarray:
@@ -175,9 +202,16 @@ def unresisted_wrench(
 
     Parameters are those of `quality_gradient`.
     """
-    g, out = _core_gradient(
-        contacts, normals, mu, edges, center, torque_scale, tangents, method, threads
+    options = _gradient_options(
+        edges=edges,
+        torque_scale=torque_scale,
+        method=method,
+        contact=contact,
+        soft_model=soft_model,
+        torsion=torsion,
+        torsion_per_mu=torsion_per_mu,
     )
+    g, out = _core_gradient(contacts, normals, mu, center, tangents, options, threads)
     d = -out["normal"]
     return d[0] if g.single else d
 
@@ -215,6 +249,10 @@ def sensitivity_gradient(
     center: npt.ArrayLike | None = None,
     torque_scale: float = TORQUE_SCALE,
     tangents: npt.ArrayLike | None = None,
+    contact: str = CONTACT,
+    soft_model: str = SOFT_MODEL,
+    torsion: float | None = None,
+    torsion_per_mu: float | None = None,
     method: str = METHOD,
     threads: int | None = None,
 ) -> QualityGradient:
@@ -228,7 +266,15 @@ def sensitivity_gradient(
     ``kink`` flags a kink of either quality value. Arguments as `fgrasp.sensitivity`.
     """
     g = v.grasp_batch(contacts, normals, center, tangents)
-    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
+    options = _gradient_options(
+        edges=edges,
+        torque_scale=torque_scale,
+        method=method,
+        contact=contact,
+        soft_model=soft_model,
+        torsion=torsion,
+        torsion_per_mu=torsion_per_mu,
+    )
     value, parts = _sensitivity_parts(g, a, b, n, options, threads)
     return _result(g, {"value": value, **parts})
 
@@ -245,6 +291,10 @@ def phi_gradient(
     center: npt.ArrayLike | None = None,
     torque_scale: float = TORQUE_SCALE,
     tangents: npt.ArrayLike | None = None,
+    contact: str = CONTACT,
+    soft_model: str = SOFT_MODEL,
+    torsion: float | None = None,
+    torsion_per_mu: float | None = None,
     method: str = METHOD,
     threads: int | None = None,
 ) -> QualityGradient:
@@ -256,7 +306,15 @@ def phi_gradient(
     """
     mu = v.friction(mu)
     g = v.grasp_batch(contacts, normals, center, tangents)
-    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
+    options = _gradient_options(
+        edges=edges,
+        torque_scale=torque_scale,
+        method=method,
+        contact=contact,
+        soft_model=soft_model,
+        torsion=torsion,
+        torsion_per_mu=torsion_per_mu,
+    )
     s, ds = _sensitivity_parts(g, a, b, n, options, threads)
     q = _batch_gradient(g, np.array([mu]), options, threads)
     quality = np.maximum(q["value"], 0.0)

@@ -341,3 +341,28 @@ def test_phi_ascent_chain_rule_matches_differences():
     smooth = (value > 0) & np.isfinite(value)
     error = np.abs(exact - fd).reshape(len(x), -1).max(axis=1)[smooth]
     assert smooth.sum() > 5 and np.median(error) < 1e-6 and (error < 1e-4).mean() > 0.9
+
+
+def test_soft_contacts_have_no_analytic_path_yet():
+    surface = SURFACES["bottle"]
+    soft = QualityOptions(contact="soft", torsion=0.01)
+    uv, _, _ = surface.sample(6, seed=4)
+    x = uv[all_triples(6)]
+    for objective in (
+        SignedQuality(surface, 0.4, soft, None),
+        PhiObjective(surface, 0.6, 0.2, 1.0, 20, soft, None),
+    ):
+        assert not hasattr(objective, "value_and_gradient")
+    objective = SignedQuality(surface, 0.4, soft, None)
+    analytic = sy.gradient_ascent(objective, x, steps=2, delta=0.01)
+    fd = sy.gradient_ascent(objective, x, steps=2, delta=0.01, gradient="fd")
+    assert np.array_equal(analytic.coords, fd.coords)
+    assert hasattr(SignedQuality(surface, 0.4, QualityOptions(), None), "value_and_gradient")
+    c = np.eye(3)
+    for fn in (fgrasp.quality_gradient, fgrasp.unresisted_wrench, fgrasp.phi_gradient):
+        with pytest.raises(ValueError, match="^contact:"):
+            fn(c, -c, 0.5, contact="soft", torsion=0.01)
+    with pytest.raises(ValueError, match="^contact:"):
+        fgrasp.sensitivity_gradient(c, -c, contact="soft", torsion_per_mu=0.1)
+    with pytest.raises(ValueError, match="^torsion"):
+        fgrasp.quality_gradient(c, -c, 0.5, contact="soft")

@@ -57,6 +57,16 @@ class SignedQuality:
             g, np.array([self.mu]), "signed", self.options, self.threads, similar=similar
         )[:, 0]
 
+    def __getattribute__(self, name: str):
+        # Soft contacts have no exact gradient: without the method the ascent falls back to
+        # finite differences of this objective, which does evaluate the soft contacts.
+        if (
+            name == "value_and_gradient"
+            and object.__getattribute__(self, "options").contact != "point"
+        ):
+            raise AttributeError(name)
+        return object.__getattribute__(self, name)
+
     def value_and_gradient(self, coords: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``F_mu`` and its exact gradient in local tangent coordinates, ``(K,)`` and
         ``(K, m, 2)``: one quality evaluation per grasp (`fgrasp.quality_gradient`), by the
@@ -93,6 +103,15 @@ class PhiObjective:
             self.surface, coords, self.mu, self.a, self.b, self.n,
             options=self.options, threads=self.threads,
         )  # fmt: skip
+
+    def __getattribute__(self, name: str):
+        # As SignedQuality: no exact gradient for soft contacts, so finite differences.
+        if (
+            name == "value_and_gradient"
+            and object.__getattribute__(self, "options").contact != "point"
+        ):
+            raise AttributeError(name)
+        return object.__getattribute__(self, name)
 
     def value_and_gradient(self, coords: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``Phi`` ``(K,)`` and its gradient ``(K, m, 2)`` in local tangent coordinates."""
