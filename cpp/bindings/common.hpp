@@ -84,4 +84,20 @@ inline BatchArrays batch_arrays(const Array& contacts, const Array& normals,
   return {contacts, normals, tangents, centers};
 }
 
+// The contact model from the keywords of the Python API (torsion 0: none given).
+inline ContactModel contact_from(const std::string& contact, const std::string& soft_model,
+                                 double torsion, bool torsion_per_mu) {
+  ContactModel model;
+  if (contact == "soft") model.type = ContactType::Soft;
+  else if (contact != "point")
+    throw std::invalid_argument("contact: expected \"point\" or \"soft\", got \"" + contact + "\"");
+  if (soft_model == "elliptic") model.soft_model = SoftModel::Elliptic;
+  else if (soft_model != "decoupled")
+    throw std::invalid_argument("soft_model: expected \"decoupled\" or \"elliptic\", got \"" +
+                                soft_model + "\"");
+  model.torsion = torsion;
+  model.torsion_per_mu = torsion_per_mu;
+  return model;
+}
+
 }  // namespace fgrasp::bindings

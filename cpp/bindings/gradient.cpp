@@ -30,12 +30,14 @@ py::array_t<double> vector_array(std::vector<double>&& v) {
 py::dict gradient_batch_py(const Array& contacts, const Array& normals,
                            const std::vector<double>& mus, const std::optional<Array>& centers,
                            const std::optional<Array>& tangents, int edges, double torque_scale,
-                           const std::string& method, int threads) {
+                           const std::string& method, int threads, const std::string& contact,
+                           const std::string& soft_model, double torsion, bool torsion_per_mu) {
   const auto arrays = bindings::batch_arrays(contacts, normals, centers, tangents);
   const GraspBatchView view = arrays.view();
   BatchOptions options;
   options.wrench.edges = edges;
   options.wrench.torque_scale = torque_scale;
+  options.wrench.contact = bindings::contact_from(contact, soft_model, torsion, torsion_per_mu);
   options.threads = threads;
   options.method = method_named(method);
   GradientBatch out;
@@ -64,11 +66,15 @@ py::dict gradient_batch_py(const Array& contacts, const Array& normals,
 }  // namespace
 
 void define_gradient(py::module_& m) {
-  m.def("gradient_batch", &gradient_batch_py, py::arg("contacts"), py::arg("normals"),
-        py::arg("mus"), py::arg("centers"), py::arg("tangents"), py::arg("edges"),
-        py::arg("torque_scale"), py::arg("method"), py::arg("threads"),
-        "Signed quality Q^ of N grasps (N, m, 3) at one friction value or one per grasp, with "
-        "its derivatives with respect to contacts, normals, tangents, centre, mu and torque "
-        "scale, the answering hyperplane's outward normal (N, 6) and the kink flags (N,). "
-        "Validated in C++; runs without the GIL and stops on Ctrl-C.");
+  m.def(
+      "gradient_batch", &gradient_batch_py, py::arg("contacts"), py::arg("normals"), py::arg("mus"),
+      py::arg("centers"), py::arg("tangents"), py::arg("edges"), py::arg("torque_scale"),
+      py::arg("method"), py::arg("threads"), py::arg("contact") = "point",
+      py::arg("soft_model") = "decoupled", py::arg("torsion") = 0.0,
+      py::arg("torsion_per_mu") = false,
+      "Signed quality Q^ of N grasps (N, m, 3) at one friction value or one per grasp, with "
+      "its derivatives with respect to contacts, normals, tangents, centre, mu and torque "
+      "scale, the answering hyperplane's outward normal (N, 6) and the kink flags (N,). "
+      "The contact model as in quality_batch. Validated in C++; runs without the GIL and stops on "
+      "Ctrl-C.");
 }

@@ -31,29 +31,13 @@ Want want_from(const std::string& name) {
   throw std::invalid_argument("want: expected quality, signed or force_closure, got " + name);
 }
 
-// The contact model from the keywords of the Python API (torsion 0: none given).
-ContactModel contact_from(const std::string& contact, const std::string& soft_model, double torsion,
-                          bool torsion_per_mu) {
-  ContactModel model;
-  if (contact == "soft") model.type = ContactType::Soft;
-  else if (contact != "point")
-    throw std::invalid_argument("contact: expected \"point\" or \"soft\", got \"" + contact + "\"");
-  if (soft_model == "elliptic") model.soft_model = SoftModel::Elliptic;
-  else if (soft_model != "decoupled")
-    throw std::invalid_argument("soft_model: expected \"decoupled\" or \"elliptic\", got \"" +
-                                soft_model + "\"");
-  model.torsion = torsion;
-  model.torsion_per_mu = torsion_per_mu;
-  return model;
-}
-
 WrenchOptions wrench_options(int edges, double torque_scale, const std::string& contact,
                              const std::string& soft_model, double torsion, bool torsion_per_mu,
                              bool circumscribed) {
   WrenchOptions options;
   options.edges = edges;
   options.torque_scale = torque_scale;
-  options.contact = contact_from(contact, soft_model, torsion, torsion_per_mu);
+  options.contact = bindings::contact_from(contact, soft_model, torsion, torsion_per_mu);
   options.circumscribed = circumscribed;
   return options;
 }

@@ -82,12 +82,33 @@ bool plane_through(const Wrenches& w, const std::array<int, 6>& rows, Vec6& a, d
 
 // The number of affinely independent constraints the points within `tie` of the hyperplane
 // (a, lambda) put on it, counting a contact's cone (a 2-D polygon, or one point where it has
-// collapsed) as at most its own affine dimension + 1. More than 6: the hyperplane is held by more
-// points than its facet needs (a kink).
+// collapsed) as at most its own affine dimension + 1; without a layout, the affine rank + 1 of
+// each block of contact_rows rows on it (soft contacts; 0: count the points). More than 6: the
+// hyperplane is held by more points than its facet needs (a kink).
 bool overdetermined(const Wrenches& w, const Vec6& a, double lambda, double tie,
-                    const ContactLayout& layout) {
+                    const ContactLayout& layout, Index contact_rows) {
   const bool has_layout =
       layout.count > 0 && layout.edges > 0 && layout.count * layout.edges == w.rows();
+  if (!has_layout && contact_rows > 0 && w.rows() % contact_rows == 0) {
+    // Soft contacts: each contact's points on the hyperplane constrain it by their affine rank.
+    const double resolution = rank_tolerance(w);
+    Index constraints = 0;
+    for (Index first = 0; first < w.rows(); first += contact_rows) {
+      std::vector<Index> on;
+      for (Index k = first; k < first + contact_rows; ++k)
+        if (std::abs(w.row(k).dot(a.transpose()) - lambda) <= tie) on.push_back(k);
+      if (on.empty()) continue;
+      Eigen::MatrixXd spread(static_cast<Index>(on.size()), 6);
+      for (size_t k = 0; k < on.size(); ++k)
+        spread.row(static_cast<Index>(k)) = w.row(on[k]) - w.row(on[0]);
+      const Eigen::JacobiSVD<Eigen::MatrixXd> svd(spread);
+      const Eigen::VectorXd sigma = svd.singularValues();
+      Index rank = 0;
+      for (Index k = 0; k < sigma.size(); ++k) rank += sigma(k) > resolution;
+      constraints += rank + 1;
+    }
+    return constraints > 6;
+  }
   if (!has_layout) {
     Index on = 0;
     for (Index k = 0; k < w.rows(); ++k)
@@ -161,7 +182,8 @@ void flat_gradient(const Wrenches& w, WrenchGradient& g) {
 
 }  // namespace
 
-WrenchGradient wrench_gradient(const Wrenches& w, Method method, const ContactLayout& layout) {
+WrenchGradient wrench_gradient(const Wrenches& w, Method method, const ContactLayout& layout,
+                               Index contact_rows) {
   WrenchGradient g;
   g.d_wrenches.setZero(w.rows(), 6);
   WarmStart record;
@@ -213,19 +235,18 @@ WrenchGradient wrench_gradient(const Wrenches& w, Method method, const ContactLa
   const Eigen::VectorXd beta = affine_weights(w, on, lambda * a);
   for (size_t k = 0; k < on.size(); ++k)
     g.d_wrenches.row(on[k]) = beta(static_cast<Index>(k)) * a.transpose();
-  g.kink = runner_up - lambda <= tie || overdetermined(w, a, lambda, tie, layout);
+  g.kink = runner_up - lambda <= tie || overdetermined(w, a, lambda, tie, layout, contact_rows);
   return g;
 }
 
-void PointContact::wrenches(const ContactData& c, double mu, const WrenchOptions& options,
-                            double* out) const {
-  detail::fill_wrenches(c.contact, c.normal, c.tangent, c.center, 1, mu, options, out);
-}
+namespace {
 
-void PointContact::pull_back(const ContactData& c, double mu, const WrenchOptions& options,
-                             const double* d_rows, ContactGradient& grad) const {
-  const int l = options.edges;
-  const double s = options.torque_scale;
+// The vector-Jacobian product of the rows w_k = (f_k, r x f_k + s gamma c_k n^),
+// f_k = n^ + mu (a_k t1 + b_k t2), r = s (c - z), over the section points (a_k, b_k, c_k) (the
+// point contact's have c_k = 0); d_gamma_d_mu is 0 or rho (gamma = rho mu).
+void pull_back_section(const ContactData& c, double mu, double gamma, double d_gamma_d_mu,
+                       const std::vector<Vec3>& section, double s, const double* d_rows,
+                       ContactGradient& grad) {
   const Eigen::Map<const Vec3> raw_normal(c.normal);
   const double normal_norm = raw_normal.norm();
   const Vec3 n = raw_normal / normal_norm;
@@ -252,22 +273,28 @@ void PointContact::pull_back(const ContactData& c, double mu, const WrenchOption
   const Vec3 r = s * arm;
 
   Vec3 g_n = Vec3::Zero(), g_t1 = Vec3::Zero(), g_t2 = Vec3::Zero(), g_r = Vec3::Zero();
-  for (int j = 0; j < l; ++j) {
-    const double phi = 2.0 * M_PI * j / l;
-    const double cs = std::cos(phi), sn = std::sin(phi);
-    const Vec3 f = n + mu * (cs * t1 + sn * t2);
-    const Eigen::Map<const Vec3> g_force(d_rows + 6 * j), g_torque(d_rows + 6 * j + 3);
-    // w = (f, r x f): d<g, w> = <g_f + g_tau x r, df> + <f x g_tau, dr>.
+  double g_spin = 0.0;  // d/d(s gamma) of the torsion terms, sum_k c_k <g_tau_k, n^>
+  for (size_t k = 0; k < section.size(); ++k) {
+    const Vec3& q = section[k];
+    const Vec3 f = n + mu * (q.x() * t1 + q.y() * t2);
+    const Eigen::Map<const Vec3> g_force(d_rows + 6 * k), g_torque(d_rows + 6 * k + 3);
+    // w = (f, r x f + s gamma c n): d<g, w> = <g_f + g_tau x r, df> + <f x g_tau, dr>
+    // + c <g_tau, n> d(s gamma) + s gamma c <g_tau, dn>.
     const Vec3 h = g_force + g_torque.cross(r);
     g_r += f.cross(g_torque);
     g_n += h;
-    g_t1 += mu * cs * h;
-    g_t2 += mu * sn * h;
-    grad.mu += h.dot(cs * t1 + sn * t2);
+    g_t1 += mu * q.x() * h;
+    g_t2 += mu * q.y() * h;
+    grad.mu += h.dot(q.x() * t1 + q.y() * t2);
+    if (q.z() != 0.0) {
+      g_spin += q.z() * g_torque.dot(n);
+      g_n += s * gamma * q.z() * g_torque;
+    }
   }
   grad.contact += s * g_r;
   grad.center -= s * g_r;
-  grad.torque_scale += g_r.dot(arm);
+  grad.torque_scale += g_r.dot(arm) + gamma * g_spin;
+  grad.mu += s * d_gamma_d_mu * g_spin;
   // t2 = n x t1.
   g_n += t1.cross(g_t2);
   g_t1 += g_t2.cross(n);
@@ -284,6 +311,37 @@ void PointContact::pull_back(const ContactData& c, double mu, const WrenchOption
   }
   // n = raw / |raw|.
   grad.normal += (g_n - g_n.dot(n) * n) / normal_norm;
+}
+
+}  // namespace
+
+void PointContact::wrenches(const ContactData& c, double mu, const WrenchOptions& options,
+                            double* out) const {
+  WrenchOptions point = options;
+  point.contact = ContactModel{};
+  detail::fill_wrenches(c.contact, c.normal, c.tangent, c.center, 1, mu, point, out);
+}
+
+void PointContact::pull_back(const ContactData& c, double mu, const WrenchOptions& options,
+                             const double* d_rows, ContactGradient& grad) const {
+  pull_back_section(c, mu, 0.0, 0.0, soft_section(ContactModel{}, options.edges),
+                    options.torque_scale, d_rows, grad);
+}
+
+int SoftContact::rows(const WrenchOptions& options) const {
+  return static_cast<int>(rows_per_contact(options.contact, options.edges));
+}
+
+void SoftContact::wrenches(const ContactData& c, double mu, const WrenchOptions& options,
+                           double* out) const {
+  detail::fill_wrenches(c.contact, c.normal, c.tangent, c.center, 1, mu, options, out);
+}
+
+void SoftContact::pull_back(const ContactData& c, double mu, const WrenchOptions& options,
+                            const double* d_rows, ContactGradient& grad) const {
+  const ContactModel& model = options.contact;
+  pull_back_section(c, mu, model.gamma(mu), model.torsion_per_mu ? model.torsion : 0.0,
+                    soft_section(model, options.edges), options.torque_scale, d_rows, grad);
 }
 
 bool gradient_batch(const GraspBatchView& b, const std::vector<double>& mus,
@@ -310,7 +368,10 @@ bool gradient_batch(const GraspBatchView& b, const std::vector<double>& mus,
 #ifdef _OPENMP
   const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
 #endif
-  const PointContact model;
+  const PointContact point;
+  const SoftContact soft;
+  const bool is_soft = options.wrench.contact.type == ContactType::Soft;
+  const WrenchModel& model = is_soft ? static_cast<const WrenchModel&>(soft) : point;
   const int rows = model.rows(options.wrench);
   const Index chunk = std::max<Index>(1, options.chunk);
   for (Index begin = 0; begin < n; begin += chunk) {
@@ -331,8 +392,10 @@ bool gradient_batch(const GraspBatchView& b, const std::vector<double>& mus,
         Wrenches w(m * rows, 6);
         for (Index i = 0; i < m; ++i)
           model.wrenches(contact(i), mu, options.wrench, w.data() + 6 * i * rows);
-        const ContactLayout layout{b.contacts + 3 * g * m, m, rows};
-        const WrenchGradient wg = wrench_gradient(w, options.method, layout);
+        // The pair test and the per-cone kink count assume point contacts (as quality_batch).
+        const ContactLayout layout =
+            is_soft ? ContactLayout{} : ContactLayout{b.contacts + 3 * g * m, m, rows};
+        const WrenchGradient wg = wrench_gradient(w, options.method, layout, is_soft ? rows : 0);
         ContactGradient shared;  // centre, mu, torque scale: summed over the contacts
         for (Index i = 0; i < m; ++i) {
           ContactGradient cg;

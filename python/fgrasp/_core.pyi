@@ -60,6 +60,10 @@ def gradient_batch(
     torque_scale: float,
     method: str,
     threads: int,
+    contact: str = "point",
+    soft_model: str = "decoupled",
+    torsion: float = 0.0,
+    torsion_per_mu: bool = False,
 ) -> dict[str, npt.NDArray[np.float64] | npt.NDArray[np.bool_]]: ...
 def wrenches(
     contacts: npt.NDArray[np.float64],

@@ -80,15 +80,8 @@ def _batch_gradient(g: v.GraspBatch, mus: np.ndarray, options: QualityOptions, t
         options.torque_scale,
         options.method,
         v.threads(threads),
+        **options.core_contact,
     )
-
-
-def _gradient_options(**keywords) -> QualityOptions:
-    """The options of a gradient function: those of `fgrasp.quality`, for point contacts."""
-    options = QualityOptions(**keywords)
-    if options.contact != "point":
-        raise v.fail("contact", "'point' (soft contacts have no exact gradient yet)", "soft")
-    return options
 
 
 def _core_gradient(contacts, normals, mu, center, tangents, options, threads):
@@ -134,7 +127,8 @@ def quality_gradient(
     ``w_k`` and ``lambda a = sum_k beta_k w_k``, ``sum_k beta_k = 1``, ``dQ^/dw_k = beta_k a``;
     for a wrench set spanning less than R^6, ``Q^ = -dist(0, aff W)`` has its closed form; on
     the ``Q^ = 0`` plateau the derivative is 0. The chain rule through
-    ``w_ij = (f_ij, torque_scale (c_i - z) x f_ij)`` (see `fgrasp.wrenches`) gives the derivatives
+    ``w_ij = (f_ij, torque_scale (c_i - z) x f_ij)`` (see `fgrasp.wrenches`; soft contacts add
+    their torsion) gives the derivatives
     with respect to each input. One evaluation per grasp, in parallel without the GIL.
 
     Parameters
@@ -142,8 +136,10 @@ def quality_gradient(
     contacts, normals, edges, center, torque_scale, tangents, method, threads
         As in `fgrasp.quality`.
     contact, soft_model, torsion, torsion_per_mu
-        The contact model, as in `fgrasp.quality`: point contacts only (``ValueError`` for
-        ``contact="soft"``).
+        The contact model, as in `fgrasp.quality`. For soft contacts the rows gain the torsion
+        term ``torque_scale * gamma * c_k * n_i``; with ``torsion_per_mu`` (``gamma = rho mu``)
+        the derivative with respect to ``mu`` includes that of ``gamma``, with ``torsion`` it
+        does not.
     mu : float or (N,) float
         One friction coefficient for all grasps, or one per grasp.
 
@@ -157,7 +153,7 @@ def quality_gradient(
     ValueError
         As `fgrasp.quality`, and for a ``mu`` array whose length is not the number of grasps.
     """
-    options = _gradient_options(
+    options = QualityOptions(
         edges=edges,
         torque_scale=torque_scale,
         method=method,
@@ -202,7 +198,7 @@ def unresisted_wrench(
 
     Parameters are those of `quality_gradient`.
     """
-    options = _gradient_options(
+    options = QualityOptions(
         edges=edges,
         torque_scale=torque_scale,
         method=method,
@@ -266,7 +262,7 @@ def sensitivity_gradient(
     ``kink`` flags a kink of either quality value. Arguments as `fgrasp.sensitivity`.
     """
     g = v.grasp_batch(contacts, normals, center, tangents)
-    options = _gradient_options(
+    options = QualityOptions(
         edges=edges,
         torque_scale=torque_scale,
         method=method,
@@ -306,7 +302,7 @@ def phi_gradient(
     """
     mu = v.friction(mu)
     g = v.grasp_batch(contacts, normals, center, tangents)
-    options = _gradient_options(
+    options = QualityOptions(
         edges=edges,
         torque_scale=torque_scale,
         method=method,

@@ -44,14 +44,14 @@ def _margin(w):
     return b[0], (b[other].min() - b[0]) if other.any() else np.inf, a[0]
 
 
-def _signed(c, n, t, z, mu, s):
-    """Q^ of a batch with one friction value per grasp."""
+def _signed(c, n, t, z, mu, s, **contact):
+    """Q^ of a batch with one friction value per grasp (`contact`: the contact model)."""
     grasps = grasp_batch(c, n, z, t)
-    options = QualityOptions(edges=EDGES, torque_scale=s)
+    options = QualityOptions(edges=EDGES, torque_scale=s, **contact)
     return evaluate(grasps, mu, "signed", options, mu_per_grasp=True)[:, 0]
 
 
-def _central_differences(c, n, t, z, mu, s, h=1e-6):
+def _central_differences(c, n, t, z, mu, s, h=1e-6, **contact):
     """Central differences of Q^ in every input entry, each (k, entries): contacts, normals,
     tangents, center, mu, torque_scale."""
     out = []
@@ -66,20 +66,21 @@ def _central_differences(c, n, t, z, mu, s, h=1e-6):
                 y[:, e] += sign * h
                 moved = list(args)
                 moved[slot] = y.reshape(x.shape)
-                sides.append(_signed(*moved, s))
+                sides.append(_signed(*moved, s, **contact))
             d[:, e] = (sides[0] - sides[1]) / (2 * h)
         out.append(d)
-    out.append(((_signed(*args, s + h) - _signed(*args, s - h)) / (2 * h))[:, None])
+    up, down = _signed(*args, s + h, **contact), _signed(*args, s - h, **contact)
+    out.append(((up - down) / (2 * h))[:, None])
     return out
 
 
-def _unique_with_margin(g, c, n, t, z, mu, s, margin):
+def _unique_with_margin(g, c, n, t, z, mu, s, margin, **contact):
     """The grasps off the plateau whose least facet leads every other hyperplane by `margin`,
     on scipy's independent hull."""
     chosen = []
     for i in np.flatnonzero(g.value != 0.0):
         w = fgrasp.wrenches(
-            c[i], n[i], mu[i], edges=EDGES, center=z[i], tangents=t[i], torque_scale=s
+            c[i], n[i], mu[i], edges=EDGES, center=z[i], tangents=t[i], torque_scale=s, **contact
         )
         least, gap, _ = _margin(w)
         assert abs(least - g.value[i]) < 1e-9
@@ -238,8 +239,8 @@ def test_bad_input_names_the_argument():
         fgrasp.unresisted_wrench(c, -c, -1.0)
 
 
-def _chain_rule_error(surface, x):
-    objective = SignedQuality(surface, 0.4, QualityOptions(), None)
+def _chain_rule_error(surface, x, options=None):
+    objective = SignedQuality(surface, 0.4, options or QualityOptions(), None)
     value, exact = objective.value_and_gradient(x)
     same, fd = sy.fd_gradient(objective, x, h=1e-6, scheme="central", surface=surface)
     assert np.allclose(value, same, rtol=0, atol=1e-12)  # fd_gradient re-projects mesh points
@@ -293,11 +294,19 @@ def test_analytic_ascent_evaluates_each_grasp_once_per_step():
         sy.algorithm1(surface, x, N=2, M=1, gradient="exact")
 
 
-def test_sensitivity_and_phi_gradients_match_differences_between_jumps():
+@pytest.mark.parametrize(
+    "contact",
+    [
+        {},
+        dict(contact="soft", torsion_per_mu=0.05),
+        dict(contact="soft", soft_model="elliptic", torsion=0.02),
+    ],
+)
+def test_sensitivity_and_phi_gradients_match_differences_between_jumps(contact):
     surface = SURFACES["bottle"]
     uv, _, _ = surface.sample(10, seed=5)
     p, n, t = surface.contact_frame(uv[all_triples(10)])
-    kw = dict(center=surface.center_of_mass, tangents=t)
+    kw = dict(center=surface.center_of_mass, tangents=t, **contact)
     s = fgrasp.sensitivity_gradient(p, n, **kw)
     phi = fgrasp.phi_gradient(p, n, 0.6, **kw)
     assert np.array_equal(s.value, fgrasp.sensitivity(p, n, **kw))
@@ -319,10 +328,10 @@ def test_sensitivity_and_phi_gradients_match_differences_between_jumps():
         return np.abs(fd - exact)
 
     def sens(pp, nn, tt):
-        return fgrasp.sensitivity(pp, nn, center=surface.center_of_mass, tangents=tt)
+        return fgrasp.sensitivity(pp, nn, center=surface.center_of_mass, tangents=tt, **contact)
 
     def score(pp, nn, tt):
-        return fgrasp.phi(pp, nn, 0.6, center=surface.center_of_mass, tangents=tt)
+        return fgrasp.phi(pp, nn, 0.6, center=surface.center_of_mass, tangents=tt, **contact)
 
     # A step of 1e-6 crosses a jump of the first stable index (or a kink) only by chance.
     for fn, r, where in ((sens, s, s.value > 0), (score, phi, ~flat)):
@@ -343,26 +352,112 @@ def test_phi_ascent_chain_rule_matches_differences():
     assert smooth.sum() > 5 and np.median(error) < 1e-6 and (error < 1e-4).mean() > 0.9
 
 
-def test_soft_contacts_have_no_analytic_path_yet():
+SOFT = {
+    "decoupled, fixed gamma": dict(contact="soft", torsion=0.15),
+    "decoupled, gamma = rho mu": dict(contact="soft", torsion_per_mu=0.3),
+    "elliptic, fixed gamma": dict(contact="soft", soft_model="elliptic", torsion=0.15),
+    "elliptic, gamma = rho mu": dict(contact="soft", soft_model="elliptic", torsion_per_mu=0.3),
+}
+
+
+@pytest.mark.parametrize("name", list(SOFT))
+def test_soft_contact_derivatives_match_central_differences(name):
+    contact = SOFT[name]
+    rng = np.random.default_rng(7)
+    c, n, t, z, mu = _random_grasps(rng, 150, 3)
+    kw = dict(edges=EDGES, center=z, tangents=t, torque_scale=SCALE, **contact)
+    g = fgrasp.quality_gradient(c, n, mu, **kw)
+    assert np.array_equal(g.value, _signed(c, n, t, z, mu, SCALE, **contact))
+    plateau = g.value == 0.0
+    assert np.all(g.contacts[plateau] == 0.0) and np.all(g.mu[plateau] == 0.0)
+    # Three soft contacts can be force-closed (point contacts need torsion from a fourth).
+    assert (g.value > 0).sum() > 10 and (g.value < 0).sum() > 10
+    chosen = _unique_with_margin(g, c, n, t, z, mu, SCALE, 1e-4, **contact)
+    assert len(chosen) > 80
+    assert not g.kink[chosen].any()
+    fd = _central_differences(*[x[chosen] for x in (c, n, t, z, mu)], SCALE, **contact)
+    exact = [g.contacts, g.normals, g.tangents, g.center, g.mu[:, None], g.torque_scale[:, None]]
+    for e, d in zip(exact, fd):
+        e = e[chosen].reshape(len(chosen), -1)
+        assert np.abs(e - d).max() < 1e-6 * (1 + np.abs(e).max())
+
+
+def test_the_torsion_convention_decides_the_derivative_in_mu():
+    # gamma = rho mu and a fixed gamma of the same value give the same Q^ and the same
+    # derivatives in everything but mu, which with gamma = rho mu also moves the torsion.
+    rng = np.random.default_rng(8)
+    c, n, t, z, mu = _random_grasps(rng, 100, 3)
+    rho = 0.3
+    kw = dict(edges=EDGES, center=z, tangents=t, torque_scale=SCALE, contact="soft")
+    per_mu = fgrasp.quality_gradient(c, n, mu, torsion_per_mu=rho, **kw)
+    fixed = [fgrasp.quality_gradient(c[i], n[i], mu[i], torsion=rho * mu[i], **{
+        **kw, "center": z[i], "tangents": t[i]}) for i in range(len(c))]  # fmt: skip
+    assert np.allclose(per_mu.value, [f.value for f in fixed], rtol=0, atol=1e-12)
+    assert np.allclose(per_mu.contacts, [f.contacts for f in fixed], rtol=0, atol=1e-9)
+    gap = per_mu.mu - np.array([f.mu for f in fixed])
+    assert np.abs(gap).max() > 1e-3  # the torsion term of d/dmu
+    # d/dmu at gamma = rho mu = d/dmu at fixed gamma + rho d/dgamma; d/dgamma from differences.
+    h = 1e-6
+    off = per_mu.value != 0.0
+    for i in np.flatnonzero(off)[:20]:
+        q = [fgrasp.quality(c[i], n[i], mu[i], torsion=rho * mu[i] + e, signed=True, **{
+            **kw, "center": z[i], "tangents": t[i]}) for e in (h, -h)]  # fmt: skip
+        assert abs(gap[i] - rho * (q[0] - q[1]) / (2 * h)) < 1e-5
+
+
+def test_soft_unresisted_wrench_is_the_least_facet_normal():
+    rng = np.random.default_rng(9)
+    c, n, t, z, mu = _random_grasps(rng, 30, 3)
+    contact = SOFT["decoupled, fixed gamma"]
+    d = fgrasp.unresisted_wrench(
+        c, n, mu, edges=EDGES, center=z, tangents=t, torque_scale=SCALE, **contact
+    )
+    for i in range(len(c)):
+        w = fgrasp.wrenches(
+            c[i], n[i], mu[i], edges=EDGES, center=z[i], tangents=t[i], torque_scale=SCALE,
+            **contact,
+        )  # fmt: skip
+        least, gap, a = _margin(w)
+        if gap > 1e-6 and abs(least) > 1e-6:
+            assert np.allclose(d[i], -a, atol=1e-8)
+
+
+@pytest.mark.parametrize(
+    "contact",
+    [
+        dict(contact="soft", torsion_per_mu=0.05),
+        dict(contact="soft", soft_model="elliptic", torsion=0.02),
+    ],
+)
+def test_soft_chain_rule_and_one_evaluation_per_step(contact):
     surface = SURFACES["bottle"]
-    soft = QualityOptions(contact="soft", torsion=0.01)
-    uv, _, _ = surface.sample(6, seed=4)
-    x = uv[all_triples(6)]
-    for objective in (
-        SignedQuality(surface, 0.4, soft, None),
-        PhiObjective(surface, 0.6, 0.2, 1.0, 20, soft, None),
-    ):
-        assert not hasattr(objective, "value_and_gradient")
-    objective = SignedQuality(surface, 0.4, soft, None)
-    analytic = sy.gradient_ascent(objective, x, steps=2, delta=0.01)
-    fd = sy.gradient_ascent(objective, x, steps=2, delta=0.01, gradient="fd")
-    assert np.array_equal(analytic.coords, fd.coords)
-    assert hasattr(SignedQuality(surface, 0.4, QualityOptions(), None), "value_and_gradient")
-    c = np.eye(3)
-    for fn in (fgrasp.quality_gradient, fgrasp.unresisted_wrench, fgrasp.phi_gradient):
-        with pytest.raises(ValueError, match="^contact:"):
-            fn(c, -c, 0.5, contact="soft", torsion=0.01)
-    with pytest.raises(ValueError, match="^contact:"):
-        fgrasp.sensitivity_gradient(c, -c, contact="soft", torsion_per_mu=0.1)
-    with pytest.raises(ValueError, match="^torsion"):
-        fgrasp.quality_gradient(c, -c, 0.5, contact="soft")
+    options = QualityOptions(**contact)
+    uv, _, _ = surface.sample(7, seed=2)
+    x = uv[all_triples(7)]
+    error = _chain_rule_error(surface, x, options)
+    assert np.median(error) < 1e-7 and (error < 1e-5).mean() > 0.95
+    inner = SignedQuality(surface, 0.4, options, None)
+    value, _ = inner.value_and_gradient(x)
+    assert np.array_equal(value, sy.F_mu(surface, x, 0.4, options=options))
+    assert not np.array_equal(value, sy.F_mu(surface, x, 0.4))  # the soft objective, not Q^
+    calls = []
+
+    class Counted:
+        def __call__(self, coords, similar=1):
+            calls.append(("value", len(coords)))
+            return inner(coords, similar)
+
+        def value_and_gradient(self, coords):
+            calls.append(("gradient", len(coords)))
+            return inner.value_and_gradient(coords)
+
+    up = sy.gradient_ascent(Counted(), x, steps=3, delta=0.01, return_values=True)
+    assert calls == [("gradient", len(x))] * 3 + [("value", len(x))]
+    assert np.mean(up.values[-1] - up.values[0]) > 0
+    phi = PhiObjective(surface, 0.6, 0.2, 1.0, 20, options, None)
+    value, exact = phi.value_and_gradient(x)
+    assert np.array_equal(value, sy.H(surface, x, 0.6, options=options))
+    same, fd = sy.fd_gradient(phi, x, h=1e-6, scheme="central")
+    smooth = (value > 0) & np.isfinite(value)
+    error = np.abs(exact - fd).reshape(len(x), -1).max(axis=1)[smooth]
+    assert smooth.sum() > 5 and np.median(error) < 1e-6 and (error < 1e-4).mean() > 0.9

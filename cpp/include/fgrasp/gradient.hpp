@@ -33,8 +33,11 @@ inline constexpr double kKinkRel = 1e-9;
 /// sum_k beta_k = 1 (beta of least norm), dQ^/dw_k = beta_k a. A flat W has Q^ = -dist(0, aff W)
 /// = -|p| with p = sum_k beta_k w_k its point nearest the origin: dQ^/dw_k = -beta_k p / |p|. On
 /// the Q^ = 0 plateau (|Q^| inside the band) the derivative is 0. `layout` enables the pair test
-/// and the per-contact count of the kink test. Throws only std::bad_alloc.
-WrenchGradient wrench_gradient(const Wrenches& w, Method method, const ContactLayout& layout = {});
+/// and the per-contact count of the kink test; without one, `contact_rows` > 0 (soft contacts)
+/// counts each block of that many rows by the affine rank of its points on the facet. Throws only
+/// std::bad_alloc.
+WrenchGradient wrench_gradient(const Wrenches& w, Method method, const ContactLayout& layout = {},
+                               Index contact_rows = 0);
 
 /// One contact's data, as raw 3-vectors (tangent null: default_tangent of the normal).
 struct ContactData {
@@ -57,8 +60,7 @@ struct ContactGradient {
 
 /// A contact's wrench rows as a function of its data: how one contact becomes its rows, and the
 /// pull-back of a derivative with respect to those rows to the contact's data (the vector-Jacobian
-/// product of the rows' derivatives). A second model (soft fingers) implements the same two
-/// functions. (cone.hpp's ContactModel is the contact model's options.)
+/// product of the rows' derivatives). One per contact model of cone.hpp (options.contact).
 struct WrenchModel {
   virtual ~WrenchModel() = default;
   /// Rows per contact.
@@ -77,6 +79,18 @@ struct WrenchModel {
 /// t1 the normalised projection of t onto the tangent plane, t2 = n^ x t1, as fill_wrenches.
 struct PointContact final : WrenchModel {
   int rows(const WrenchOptions& options) const override { return options.edges; }
+  void wrenches(const ContactData& c, double mu, const WrenchOptions& options,
+                double* out) const override;
+  void pull_back(const ContactData& c, double mu, const WrenchOptions& options,
+                 const double* d_rows, ContactGradient& grad) const override;
+};
+
+/// A soft finger, decoupled or elliptic (options.contact, docs/algorithms/contacts.md): rows
+/// w_k = (f_k, s (c - z) x f_k + s gamma c_k n^) with f_k = n^ + mu (a_k t1 + b_k t2) over the
+/// points (a_k, b_k, c_k) of soft_section, gamma = options.contact.gamma(mu) (so d/dmu also
+/// moves gamma with torsion_per_mu), as fill_wrenches.
+struct SoftContact final : WrenchModel {
+  int rows(const WrenchOptions& options) const override;
   void wrenches(const ContactData& c, double mu, const WrenchOptions& options,
                 double* out) const override;
   void pull_back(const ContactData& c, double mu, const WrenchOptions& options,

@@ -33,6 +33,16 @@ def grasps_at(surface: ContactSurface, coords: np.ndarray) -> v.GraspBatch:
     return v.grasp_batch(points, normals, surface.center_of_mass, tangents)
 
 
+def _contact_keywords(options: QualityOptions) -> dict:
+    """The contact model of ``options`` as the keywords of the gradient functions."""
+    return {
+        "contact": options.contact,
+        "soft_model": options.soft_model,
+        "torsion": options.torsion,
+        "torsion_per_mu": options.torsion_per_mu,
+    }
+
+
 class SignedQuality:
     """``F_mu`` as an objective ``(K, m, ...) -> (K,)`` on checked coordinates (stencil points
     are made canonical first, as `F_mu` does).
@@ -57,16 +67,6 @@ class SignedQuality:
             g, np.array([self.mu]), "signed", self.options, self.threads, similar=similar
         )[:, 0]
 
-    def __getattribute__(self, name: str):
-        # Soft contacts have no exact gradient: without the method the ascent falls back to
-        # finite differences of this objective, which does evaluate the soft contacts.
-        if (
-            name == "value_and_gradient"
-            and object.__getattribute__(self, "options").contact != "point"
-        ):
-            raise AttributeError(name)
-        return object.__getattribute__(self, name)
-
     def value_and_gradient(self, coords: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``F_mu`` and its exact gradient in local tangent coordinates, ``(K,)`` and
         ``(K, m, 2)``: one quality evaluation per grasp (`fgrasp.quality_gradient`), by the
@@ -83,6 +83,7 @@ class SignedQuality:
             tangents=tangents,
             method=self.options.method,
             threads=self.threads,
+            **_contact_keywords(self.options),
         )
         grad = to_local(self.surface, x, g.contacts, g.normals, g.tangents)
         return np.atleast_1d(g.value), grad
@@ -104,15 +105,6 @@ class PhiObjective:
             options=self.options, threads=self.threads,
         )  # fmt: skip
 
-    def __getattribute__(self, name: str):
-        # As SignedQuality: no exact gradient for soft contacts, so finite differences.
-        if (
-            name == "value_and_gradient"
-            and object.__getattribute__(self, "options").contact != "point"
-        ):
-            raise AttributeError(name)
-        return object.__getattribute__(self, name)
-
     def value_and_gradient(self, coords: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``Phi`` ``(K,)`` and its gradient ``(K, m, 2)`` in local tangent coordinates."""
         x = self.surface.canonical(coords)
@@ -121,7 +113,7 @@ class PhiObjective:
             points, normals, self.mu, self.a, self.b, self.n,
             edges=self.options.edges, center=self.surface.center_of_mass,
             torque_scale=self.options.torque_scale, tangents=tangents,
-            method=self.options.method, threads=self.threads,
+            method=self.options.method, threads=self.threads, **_contact_keywords(self.options),
         )  # fmt: skip
         return np.atleast_1d(g.value), to_local(self.surface, x, g.contacts, g.normals, g.tangents)
 
