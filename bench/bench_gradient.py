@@ -1,7 +1,7 @@
 """Time the exact gradient of Q^ against plain signed quality and against finite differences.
 
     python bench/bench_gradient.py [--threads T] [--repeat 5] [--runs 1] [--N 50] [--M 40]
-                                   [--plain-steps 200] [--skip-procedures]
+                                   [--plain-steps 200] [--skip-procedures] [--soft-only]
 
 1. Per evaluation, on the grasps Algorithm 1 meets (all triples of 30 area-uniform contacts on
    the bottle and the box, at mu = 1.0, 0.6 and 0.2), in the same process on the same grasps:
@@ -13,6 +13,9 @@
    baseline on `--runs` runs of 120 triples per surface, with `gradient="analytic"` and
    `gradient="fd"`, in one batch per surface and procedure; the paper-scale experiment (10
    runs) is extrapolated from these, and printed as an extrapolation.
+3. The core calls of 1. also with soft contacts (decoupled, fixed gamma; elliptic, gamma = rho
+   mu), signed quality against quality and gradient of the same soft wrench sets
+   (`--soft-only`: these alone).
 """
 
 from __future__ import annotations
@@ -33,6 +36,13 @@ from fgrasp.synthesis.gradients import evaluate_points, stencil
 from fgrasp.synthesis.objectives import SignedQuality
 
 SURFACE_NAMES = ("bottle", "box")
+# Soft contacts of both models and both torsion conventions (the objects are about 1 across).
+SOFT_MODELS = {
+    "soft decoupled, gamma = 0.05": QualityOptions(contact="soft", torsion=0.05),
+    "soft elliptic, gamma = 0.1 mu": QualityOptions(
+        contact="soft", soft_model="elliptic", torsion_per_mu=0.1
+    ),
+}
 
 
 def _best(repeat: int, fn, *args, **kwargs) -> float:
@@ -76,9 +86,11 @@ def per_evaluation(threads, repeat: int) -> dict:
     return out
 
 
-def core_ratio(repeat: int) -> dict:
+def core_ratio(repeat: int, contact: QualityOptions | None = None) -> dict:
     """The core calls alone on one thread, baseline and candidate interleaved so that a loaded
-    machine slows both alike: the median of the per-pair ratios, and each call's least time."""
+    machine slows both alike: the median of the per-pair ratios, and each call's least time
+    (`contact`: the contact model of both, point contacts by default)."""
+    model = (contact or QualityOptions()).core_contact
     out = {}
     for name in SURFACE_NAMES:
         s = SURFACES[name]
@@ -89,10 +101,12 @@ def core_ratio(repeat: int) -> dict:
             signed, grad = [], []
             for _ in range(repeat):
                 t0 = time.perf_counter()
-                _core.quality_batch(p, n, [mu], z, t, 8, 1.0, "signed", "auto", False, 1, 1)
+                _core.quality_batch(
+                    p, n, [mu], z, t, 8, 1.0, "signed", "auto", False, 1, 1, **model
+                )
                 signed.append(time.perf_counter() - t0)
                 t0 = time.perf_counter()
-                _core.gradient_batch(p, n, [mu], z, t, 8, 1.0, "auto", 1)
+                _core.gradient_batch(p, n, [mu], z, t, 8, 1.0, "auto", 1, **model)
                 grad.append(time.perf_counter() - t0)
             ratio = np.array(grad) / np.array(signed)
             out[f"{name} mu={mu}"] = {
@@ -152,13 +166,17 @@ def main() -> None:
     ap.add_argument("--M", type=int, default=40)
     ap.add_argument("--plain-steps", type=int, default=200)
     ap.add_argument("--skip-procedures", action="store_true")
+    ap.add_argument("--soft-only", action="store_true", help="only the soft-contact core ratios")
     a = ap.parse_args()
-    result = {
-        "threads": a.threads or os.cpu_count(),
-        "load average": os.getloadavg(),
-        "core, one thread, interleaved": core_ratio(2 * a.repeat + 1),
-        "per evaluation": per_evaluation(a.threads, a.repeat),
-    }
+    result = {"threads": a.threads or os.cpu_count(), "load average": os.getloadavg()}
+    if not a.soft_only:
+        result["core, one thread, interleaved"] = core_ratio(2 * a.repeat + 1)
+    for label, model in SOFT_MODELS.items():
+        result[f"core, one thread, interleaved, {label}"] = core_ratio(2 * a.repeat + 1, model)
+    if a.soft_only:
+        print(json.dumps(result, indent=2))
+        return
+    result["per evaluation"] = per_evaluation(a.threads, a.repeat)
     if not a.skip_procedures:
         result["procedures"] = procedures(a.threads, a.runs, a.N, a.M, a.plain_steps)
     print(json.dumps(result, indent=2))
