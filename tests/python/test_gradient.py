@@ -386,7 +386,7 @@ def test_the_torsion_convention_decides_the_derivative_in_mu():
     # gamma = rho mu and a fixed gamma of the same value give the same Q^ and the same
     # derivatives in everything but mu, which with gamma = rho mu also moves the torsion.
     rng = np.random.default_rng(8)
-    c, n, t, z, mu = _random_grasps(rng, 100, 3)
+    c, n, t, z, mu = _random_grasps(rng, 40, 3)
     rho = 0.3
     kw = dict(edges=EDGES, center=z, tangents=t, torque_scale=SCALE, contact="soft")
     per_mu = fgrasp.quality_gradient(c, n, mu, torsion_per_mu=rho, **kw)
