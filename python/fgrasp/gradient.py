@@ -14,12 +14,14 @@ import numpy.typing as npt
 from fgrasp import _core
 from fgrasp import _validate as v
 from fgrasp.constants import (
+    CONTACT,
     EDGES,
     METHOD,
     MU,
     SENSITIVITY_A,
     SENSITIVITY_B,
     SENSITIVITY_N,
+    SOFT_MODEL,
     TORQUE_SCALE,
 )
 from fgrasp.options import QualityOptions
@@ -78,15 +80,15 @@ def _batch_gradient(g: v.GraspBatch, mus: np.ndarray, options: QualityOptions, t
         options.torque_scale,
         options.method,
         v.threads(threads),
+        **options.core_contact,
     )
 
 
-def _core_gradient(contacts, normals, mu, edges, center, torque_scale, tangents, method, threads):
+def _core_gradient(contacts, normals, mu, center, tangents, options, threads):
     g = v.grasp_batch(contacts, normals, center, tangents)
     mus, scalar = v.friction_values(mu)
     if not scalar and len(mus) != len(g):
         raise v.fail("mu", f"one friction value or one per grasp ({len(g)})", mus)
-    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
     return g, _batch_gradient(g, mus, options, threads)
 
 
@@ -112,6 +114,10 @@ def quality_gradient(
     center: npt.ArrayLike | None = None,
     torque_scale: float = TORQUE_SCALE,
     tangents: npt.ArrayLike | None = None,
+    contact: str = CONTACT,
+    soft_model: str = SOFT_MODEL,
+    torsion: float | None = None,
+    torsion_per_mu: float | None = None,
     method: str = METHOD,
     threads: int | None = None,
 ) -> QualityGradient:
@@ -121,13 +127,19 @@ def quality_gradient(
     ``w_k`` and ``lambda a = sum_k beta_k w_k``, ``sum_k beta_k = 1``, ``dQ^/dw_k = beta_k a``;
     for a wrench set spanning less than R^6, ``Q^ = -dist(0, aff W)`` has its closed form; on
     the ``Q^ = 0`` plateau the derivative is 0. The chain rule through
-    ``w_ij = (f_ij, torque_scale (c_i - z) x f_ij)`` (see `fgrasp.wrenches`) gives the derivatives
+    ``w_ij = (f_ij, torque_scale (c_i - z) x f_ij)`` (see `fgrasp.wrenches`; soft contacts add
+    their torsion) gives the derivatives
     with respect to each input. One evaluation per grasp, in parallel without the GIL.
 
     Parameters
     ----------
     contacts, normals, edges, center, torque_scale, tangents, method, threads
         As in `fgrasp.quality`.
+    contact, soft_model, torsion, torsion_per_mu
+        The contact model, as in `fgrasp.quality`. For soft contacts the rows gain the torsion
+        term ``torque_scale * gamma * c_k * n_i``; with ``torsion_per_mu`` (``gamma = rho mu``)
+        the derivative with respect to ``mu`` includes that of ``gamma``, with ``torsion`` it
+        does not.
     mu : float or (N,) float
         One friction coefficient for all grasps, or one per grasp.
 
@@ -141,9 +153,16 @@ def quality_gradient(
     ValueError
         As `fgrasp.quality`, and for a ``mu`` array whose length is not the number of grasps.
     """
-    g, out = _core_gradient(
-        contacts, normals, mu, edges, center, torque_scale, tangents, method, threads
+    options = QualityOptions(
+        edges=edges,
+        torque_scale=torque_scale,
+        method=method,
+        contact=contact,
+        soft_model=soft_model,
+        torsion=torsion,
+        torsion_per_mu=torsion_per_mu,
     )
+    g, out = _core_gradient(contacts, normals, mu, center, tangents, options, threads)
     return _result(g, {k: out[k] for k in ("value", *_FIELDS, "kink")})
 
 
@@ -156,6 +175,10 @@ def unresisted_wrench(
     center: npt.ArrayLike | None = None,
     torque_scale: float = TORQUE_SCALE,
     tangents: npt.ArrayLike | None = None,
+    contact: str = CONTACT,
+    soft_model: str = SOFT_MODEL,
+    torsion: float | None = None,
+    torsion_per_mu: float | None = None,
     method: str = METHOD,
     threads: int | None = None,
 ) -> np.ndarray:
@@ -175,9 +198,16 @@ def unresisted_wrench(
 
     Parameters are those of `quality_gradient`.
     """
-    g, out = _core_gradient(
-        contacts, normals, mu, edges, center, torque_scale, tangents, method, threads
+    options = QualityOptions(
+        edges=edges,
+        torque_scale=torque_scale,
+        method=method,
+        contact=contact,
+        soft_model=soft_model,
+        torsion=torsion,
+        torsion_per_mu=torsion_per_mu,
     )
+    g, out = _core_gradient(contacts, normals, mu, center, tangents, options, threads)
     d = -out["normal"]
     return d[0] if g.single else d
 
@@ -215,6 +245,10 @@ def sensitivity_gradient(
     center: npt.ArrayLike | None = None,
     torque_scale: float = TORQUE_SCALE,
     tangents: npt.ArrayLike | None = None,
+    contact: str = CONTACT,
+    soft_model: str = SOFT_MODEL,
+    torsion: float | None = None,
+    torsion_per_mu: float | None = None,
     method: str = METHOD,
     threads: int | None = None,
 ) -> QualityGradient:
@@ -228,7 +262,15 @@ def sensitivity_gradient(
     ``kink`` flags a kink of either quality value. Arguments as `fgrasp.sensitivity`.
     """
     g = v.grasp_batch(contacts, normals, center, tangents)
-    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
+    options = QualityOptions(
+        edges=edges,
+        torque_scale=torque_scale,
+        method=method,
+        contact=contact,
+        soft_model=soft_model,
+        torsion=torsion,
+        torsion_per_mu=torsion_per_mu,
+    )
     value, parts = _sensitivity_parts(g, a, b, n, options, threads)
     return _result(g, {"value": value, **parts})
 
@@ -245,6 +287,10 @@ def phi_gradient(
     center: npt.ArrayLike | None = None,
     torque_scale: float = TORQUE_SCALE,
     tangents: npt.ArrayLike | None = None,
+    contact: str = CONTACT,
+    soft_model: str = SOFT_MODEL,
+    torsion: float | None = None,
+    torsion_per_mu: float | None = None,
     method: str = METHOD,
     threads: int | None = None,
 ) -> QualityGradient:
@@ -256,7 +302,15 @@ def phi_gradient(
     """
     mu = v.friction(mu)
     g = v.grasp_batch(contacts, normals, center, tangents)
-    options = QualityOptions(edges=edges, torque_scale=torque_scale, method=method)
+    options = QualityOptions(
+        edges=edges,
+        torque_scale=torque_scale,
+        method=method,
+        contact=contact,
+        soft_model=soft_model,
+        torsion=torsion,
+        torsion_per_mu=torsion_per_mu,
+    )
     s, ds = _sensitivity_parts(g, a, b, n, options, threads)
     q = _batch_gradient(g, np.array([mu]), options, threads)
     quality = np.maximum(q["value"], 0.0)

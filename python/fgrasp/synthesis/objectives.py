@@ -33,6 +33,16 @@ def grasps_at(surface: ContactSurface, coords: np.ndarray) -> v.GraspBatch:
     return v.grasp_batch(points, normals, surface.center_of_mass, tangents)
 
 
+def _contact_keywords(options: QualityOptions) -> dict:
+    """The contact model of ``options`` as the keywords of the gradient functions."""
+    return {
+        "contact": options.contact,
+        "soft_model": options.soft_model,
+        "torsion": options.torsion,
+        "torsion_per_mu": options.torsion_per_mu,
+    }
+
+
 class SignedQuality:
     """``F_mu`` as an objective ``(K, m, ...) -> (K,)`` on checked coordinates (stencil points
     are made canonical first, as `F_mu` does).
@@ -73,6 +83,7 @@ class SignedQuality:
             tangents=tangents,
             method=self.options.method,
             threads=self.threads,
+            **_contact_keywords(self.options),
         )
         grad = to_local(self.surface, x, g.contacts, g.normals, g.tangents)
         return np.atleast_1d(g.value), grad
@@ -102,7 +113,7 @@ class PhiObjective:
             points, normals, self.mu, self.a, self.b, self.n,
             edges=self.options.edges, center=self.surface.center_of_mass,
             torque_scale=self.options.torque_scale, tangents=tangents,
-            method=self.options.method, threads=self.threads,
+            method=self.options.method, threads=self.threads, **_contact_keywords(self.options),
         )  # fmt: skip
         return np.atleast_1d(g.value), to_local(self.surface, x, g.contacts, g.normals, g.tangents)
 
