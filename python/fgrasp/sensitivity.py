@@ -21,6 +21,7 @@ from fgrasp.constants import (
     MIN_FRICTION_TOL,
     MU,
     MU_MAX,
+    QUALITY_REL_TOL,
     SENSITIVITY_A,
     SENSITIVITY_B,
     SENSITIVITY_N,
@@ -254,7 +255,9 @@ def sensitivity_of(
         m = np.where(found, nonzero.argmax(axis=1), 0)
         slopes = np.diff(q, axis=1) / delta  # k_0 .. k_{n-1}
         from_m = np.arange(n)[None, :] >= m[:, None]
-        return np.where(found, (slopes * from_m).sum(axis=1) / (n - m), 0.0)
+        s = np.where(found, (slopes * from_m).sum(axis=1) / (n - m), 0.0)
+        q_first = np.take_along_axis(q, m[:, None], axis=1)[:, 0]
+        return np.where(_flat(q_first, q[:, n]), 0.0, s)
     first = _first_index(g, grid, n - 1, options, threads)
     s = np.zeros(len(first))
     idx = np.flatnonzero(first >= 0)
@@ -263,8 +266,16 @@ def sensitivity_of(
         m = first[idx]
         q_end = _per_grasp(sub, np.full(len(idx), grid[n]), "quality", options, threads)
         q_first = _per_grasp(sub, grid[m], "quality", options, threads)
-        s[idx] = (q_end - q_first) / ((n - m) * delta)
+        s[idx] = np.where(_flat(q_first, q_end), 0.0, (q_end - q_first) / ((n - m) * delta))
     return s
+
+
+def _flat(q_first: np.ndarray, q_end: np.ndarray) -> np.ndarray:
+    """Where ``Q`` does not change over the grid beyond its rounding (a soft contact's fixed
+    torsion can bound ``Q`` at every ``mu``): ``S`` is then exactly 0, never a tiny signed
+    rounding residue that would make ``Phi`` arbitrary."""
+    band = QUALITY_REL_TOL * np.maximum(1.0, np.abs(q_end))
+    return np.abs(q_end - q_first) <= band
 
 
 def phi(

@@ -121,3 +121,25 @@ def test_scheduler_strings_are_checked():
 
     with pytest.raises(ValueError, match='scheduler: expected "local:N" with N >= 1'):
         connect("local:zero")
+
+
+SOFT = {"contact": "soft", "soft_model": "elliptic", "torsion_per_mu": 0.3}
+
+
+def test_soft_contacts_on_dask_arrays_and_on_the_cluster(tmp_path, grasps, client):
+    import dask
+
+    import fgrasp.dask as fd
+
+    c, n = grasps[0][:120], grasps[1][:120]
+    dc, dn = da.from_array(c, chunks=(50, 3, 3)), da.from_array(n, chunks=(50, 3, 3))
+    with dask.config.set(scheduler="threads"):
+        got = fd.quality(dc, dn, 0.5, **SOFT).compute()
+        np.testing.assert_array_equal(got, fgrasp.quality(c, n, 0.5, **SOFT))
+        got = fd.min_friction(dc, dn, **SOFT).compute()
+        np.testing.assert_array_equal(got, fgrasp.min_friction(c, n, **SOFT))
+    np.save(tmp_path / "g.npy", np.concatenate([c, n], axis=2))
+    kw = dict(mu=[0.5], columns=["q", "min_friction", "valid"], chunk=40, progress=False, **SOFT)
+    fgrasp.score(tmp_path / "g.npy", tmp_path / "local.npz", **kw)
+    fgrasp.score(tmp_path / "g.npy", tmp_path / "dask.npz", scheduler=client, **kw)
+    assert (tmp_path / "dask.npz").read_bytes() == (tmp_path / "local.npz").read_bytes()

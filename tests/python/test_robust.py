@@ -7,7 +7,7 @@ from scipy import stats
 import fgrasp
 import fgrasp.surfaces
 from conftest import random_grasps
-from fgrasp.robust import TAIL
+from fgrasp.robust import P_TOL, TAIL
 from fgrasp.scoring.laws import parse_law
 
 LAWS = [
@@ -188,3 +188,73 @@ def test_laws_parse_positional_and_keyword_parameters():
     law = parse_law("lognorm(0.5, scale=0.5)")
     assert law.mean() == pytest.approx(stats.lognorm(0.5, scale=0.5).mean())
     assert parse_law(" uniform(0.2, 0.8) ").ppf(1) == pytest.approx(1.0)
+
+
+# -- soft contacts ---------------------------------------------------------------------------
+SOFT = {"contact": "soft", "soft_model": "elliptic", "torsion_per_mu": 0.3}
+
+
+def _pinches(count: int, seed: int = 8):
+    """Antipodal two-contact grasps through the origin: no point-contact grasp of two contacts
+    resists the turn about the line between them, a soft one does by torsion."""
+    rng = np.random.default_rng(seed)
+    d = rng.normal(size=(count, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    r = rng.uniform(0.3, 1.0, (count, 1))
+    return np.stack([r * d, -r * d], 1), np.stack([-d, d], 1)
+
+
+def test_soft_pinches_are_robustly_closed_and_point_pinches_never():
+    c, n = _pinches(4)
+    law = stats.uniform(0.2, 0.8)
+    soft = fgrasp.robust_quality(c, n, law, **SOFT)
+    point = fgrasp.robust_quality(c, n, law)
+    assert np.all(point.p_force_closure == 0) and np.all(point.expected_quality == 0)
+    # Closed at every mu > 0 with torsion (docs/algorithms/contacts.md), so on all of [0.2, 1]:
+    # P = 1 up to the bisection's P_TOL, and E[Q] is the mean of Q over the law.
+    assert np.all(fgrasp.min_friction(c, n, **SOFT) < 1e-5)
+    assert np.all(soft.p_force_closure >= 1 - P_TOL) and np.all(soft.min_friction < 0.2 + 1e-3)
+    mu = 0.2 + 0.8 * (np.arange(200) + 0.5) / 200
+    for i in range(len(c)):
+        brute = np.mean(fgrasp.quality(c[i], n[i], mu, **SOFT))
+        assert soft.expected_quality[i] == pytest.approx(brute, rel=1e-3)
+
+
+@pytest.mark.parametrize("soft", [SOFT, {"contact": "soft", "torsion": 0.2}], ids=["ell", "dec"])
+def test_soft_contacts_against_brute_force_quadrature(closed_grasps, soft):
+    c, n = closed_grasps
+    c, n = c[:2], n[:2]
+    law = stats.norm(0.5, 0.1)
+    r = fgrasp.robust_quality(c, n, law, nodes=64, **soft)
+    p = (np.arange(2000) + 0.5) / 2000  # midpoint rule in the law's probability
+    mu = np.minimum(np.clip(law.ppf(p), 0, None), law.ppf(1 - TAIL))
+    mf = fgrasp.min_friction(c, n, **soft)
+    for i in range(len(c)):
+        q = np.asarray(fgrasp.quality(c[i], n[i], mu, **soft))
+        assert r.expected_quality[i] == pytest.approx(q.mean(), rel=1e-3, abs=1e-6)
+        assert r.p_force_closure[i] == pytest.approx(1 - law.cdf(mf[i]), abs=1e-4)
+        assert r.p_force_closure[i] == pytest.approx((q > 0).mean(), abs=3e-3)
+        for level, value in zip(r.levels, r.quantiles[i]):
+            at = fgrasp.quality(c[i], n[i], max(law.ppf(level), 0.0), **soft)
+            assert value == pytest.approx(at, abs=1e-12)
+    # Torsion only adds wrenches: never below the point contacts' metrics.
+    point = fgrasp.robust_quality(c, n, law, nodes=64)
+    assert np.all(r.expected_quality >= point.expected_quality - 1e-9)
+    assert np.all(r.p_force_closure >= point.p_force_closure)
+
+
+def test_soft_contacts_on_surfaces_and_bad_contact_keywords():
+    box = fgrasp.surfaces.box()
+    coords = box.sample_coordinates(12, 2).reshape(6, 2, 2)
+    law = stats.uniform(0.3, 0.6)
+    r = fgrasp.robust.robust_quality_on(box, coords, law, contact="soft", torsion=0.1)
+    p, nn, t = box.contact_frame(coords)
+    direct = fgrasp.robust_quality(
+        p, nn, law, center=box.center_of_mass, tangents=t, contact="soft", torsion=0.1
+    )
+    np.testing.assert_array_equal(r.expected_quality, direct.expected_quality)
+    c, n = _pinches(1)
+    with pytest.raises(ValueError, match="torsion"):
+        fgrasp.robust_quality(c, n, law, contact="soft")
+    with pytest.raises(ValueError, match="contact"):
+        fgrasp.robust_quality(c, n, law, contact="sticky", torsion=0.1)

@@ -418,3 +418,66 @@ def test_gripper_poses_and_graspnet_arrays(tmp_path):
     np.testing.assert_allclose(from_h5["q_mu0.4"], from_npy["q_mu0.4"], rtol=1e-12, atol=1e-15)
     with pytest.raises(ValueError, match="the mesh needs --mesh-root"):
         fgrasp.score(tmp_path / "object.h5", progress=False)
+
+
+# -- soft contacts ---------------------------------------------------------------------------
+SOFT = {"contact": "soft", "soft_model": "elliptic", "torsion_per_mu": 0.3}
+
+
+def _pinches(count: int, seed: int = 8):
+    """Antipodal two-contact grasps: point contacts never resist the turn about the line between
+    them, soft ones do by torsion."""
+    rng = np.random.default_rng(seed)
+    d = rng.normal(size=(count, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    r = rng.uniform(0.3, 1.0, (count, 1))
+    return np.stack([r * d, -r * d], 1), np.stack([-d, d], 1)
+
+
+def test_soft_contacts_score_pinches_closed_and_point_contacts_do_not(tmp_path):
+    c, n = _pinches(8)
+    np.savez(tmp_path / "pinch.npz", contacts=c, normals=n)
+    kw = dict(mu=MUS, friction=LAW, chunk=5, progress=False)
+    soft = fgrasp.score(tmp_path / "pinch.npz", **kw, **SOFT).columns
+    _check(soft, _reference(c, n, **SOFT))
+    assert np.all(soft["q_mu0.4"] > 0) and np.all(soft["p_force_closure"] == 1.0)
+    point = fgrasp.score(tmp_path / "pinch.npz", **kw).columns
+    assert np.all(point["q_mu0.4"] == 0) and np.all(point["q_mu0.8"] == 0)
+    assert np.all(np.isinf(point["min_friction"])) and np.all(point["p_force_closure"] == 0)
+
+
+def test_the_cli_scores_gripper_poses_on_a_mesh_with_soft_contacts(tmp_path, capsys):
+    from fgrasp.cli import main
+    from fgrasp.gripper import ParallelJaw
+
+    v = 0.04 * np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)
+    f = [[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+         [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]  # fmt: skip
+    cube = tmp_path / "small.off"
+    cube.write_text(
+        "OFF\n8 12 0\n"
+        + "".join(f"{a:.17g} {b:.17g} {c:.17g}\n" for a, b, c in v)
+        + "".join(f"3 {a} {b} {c}\n" for a, b, c in f)
+    )
+    poses = np.tile(np.eye(4), (4, 1, 1))
+    poses[:, :3, 3] = [0.02, 0.02, 0.02 - 0.089]  # the pads around the cube's middle
+    poses[:, 1, 3] += np.linspace(-0.01, 0.01, 4)
+    np.save(tmp_path / "poses.npy", poses)
+    common = ["--mesh", cube, "--gripper", "panda", "--mu", "0.4,0.8", "--columns", "q,valid"]
+    soft_args = ["--contact", "contact=soft", "--contact", "torsion=0.002", "--no-progress"]
+    # The command line's own parser and entry point, in process (a subprocess costs seconds).
+    args = ["score", tmp_path / "poses.npy", "--out", tmp_path / "soft.csv", *common, *soft_args]
+    assert main(list(map(str, args))) == 0
+    soft = read_output(tmp_path / "soft.csv")
+    kw = dict(mesh=cube, gripper="panda", mu=MUS, columns=["q", "valid"], progress=False)
+    point = fgrasp.score(tmp_path / "poses.npy", **kw).columns
+    mesh = fgrasp.Mesh.load(cube)
+    pads = ParallelJaw.panda().contacts(mesh, poses)
+    assert pads.valid.all() and pads.contacts.shape[1] == 2
+    geometry = dict(center=mesh.center_of_mass, contact="soft", torsion=0.002)
+    q = fgrasp.quality(pads.contacts, pads.normals, 0.8, **geometry)
+    np.testing.assert_array_equal(soft["q_mu0.8"], q)
+    assert np.all(soft["q_mu0.8"] > 0) and np.all(point["q_mu0.8"] == 0)
+    capsys.readouterr()
+    assert main(list(map(str, ["score", tmp_path / "poses.npy", *common, *soft_args[:2]]))) == 2
+    assert "fgrasp score: error: torsion" in capsys.readouterr().err

@@ -144,3 +144,21 @@ def test_sample_generic_is_seeded_thread_independent_and_uniform():
         fgrasp.sample_generic(-1)
     with pytest.raises(ValueError, match="^radius"):
         fgrasp.sample_generic(3, radius=0)
+
+
+def test_a_quality_flat_in_mu_has_zero_sensitivity_and_infinite_phi():
+    # Two antipodal soft contacts with a fixed, small torsion: the turn about the line between
+    # them bounds Q at every mu of [0.2, 1], so Q is flat there and S is exactly 0 (not a
+    # rounding residue of either sign), Phi infinite.
+    rng = np.random.default_rng(8)
+    d = rng.normal(size=(6, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    c, n = np.stack([0.5 * d, -0.5 * d], 1), np.stack([-d, d], 1)
+    soft = dict(contact="soft", torsion=0.002)
+    q = fgrasp.quality(c, n, [0.2, 1.0], **soft)
+    np.testing.assert_allclose(q[:, 0], q[:, 1], rtol=1e-12)
+    assert np.all(q > 0)
+    for algorithm in ("bisection", "literal"):
+        s = fgrasp.sensitivity(c, n, algorithm=algorithm, **soft)
+        np.testing.assert_array_equal(s, 0.0)
+    np.testing.assert_array_equal(fgrasp.phi(c, n, 0.6, **soft), np.inf)
