@@ -103,6 +103,29 @@ def test_soft_contacts_hold_at_the_same_friction_for_this_grasp():
     )
 
 
+def test_a_soft_pinch_holds_by_torsion_above_the_hand_derived_coefficient():
+    # Two antipodal fingertips on a cube: point contacts never resist the turn about the line
+    # between them; soft ones do, by 2 gamma N against the disturbance's torque d N about it
+    # (torque scale 1, lengths in the cube's units). So the pinch holds iff gamma >= d / 2.
+    cube = fgrasp.Mesh(*_cube_faces(_cube_vertices()), name="cube")
+    c = np.array([[0.5, 0.1, -0.05], [-0.5, 0.1, -0.05]])
+    n = np.array([[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    d = 0.03
+    critical = d / 2
+    soft = dict(contact="soft", torsion=critical)
+    assert not fgrasp.force_closure(c, n, 0.5, center=cube.center_of_mass)
+    assert fgrasp.force_closure(c, n, 0.5, center=cube.center_of_mass, **soft)
+    # No bisection: 0.5 comes back iff the pinch holds at mu = 0.5, 1.0 iff only at 1.0.
+    kw = dict(mu_min=0.5, mu_max=1.0, bisection_steps=0, processes=1, random_directions=0)
+    kw["disturbance"] = d
+    assert sim.slip_friction(cube, c, n, **kw) == math.inf
+    assert sim.slip_friction(cube, c, n, contact="soft", torsion=0.8 * critical, **kw) == math.inf
+    assert sim.slip_friction(cube, c, n, contact="soft", torsion=1.25 * critical, **kw) == 0.5
+    # gamma = rho mu, fgrasp's torsion_per_mu: 0.8 x critical at mu = 0.5, 1.6 x at mu = 1.
+    per_mu = dict(contact="soft", torsion_per_mu=1.6 * critical)
+    assert sim.slip_friction(cube, c, n, **per_mu, **kw) == 1.0
+
+
 def test_results_repeat_for_a_seed_and_do_not_depend_on_processes():
     alpha = math.radians(20.0)
     mesh = frustum(alpha)
@@ -228,6 +251,23 @@ def test_the_experiments_objects_are_convex_and_keep_probability_follows_the_law
     np.testing.assert_allclose(
         keep_probability([0.1, 0.2, 0.6, 1.0, 2.0, np.inf], [0.2, 1.0]), [1, 1, 0.5, 0, 0, 0]
     )
+
+
+def test_the_soft_brackets_match_the_cores_circumscribed_polytope():
+    # With gamma = rho mu the elliptic section scales with mu, so the core's circumscribed
+    # polytope at mu is the inscribed one at mu / inradius: the soft bracket's factor.
+    from fgrasp.experiments.physics import bracket_factor, elliptic_inradius
+
+    assert elliptic_inradius(4) == pytest.approx(1 / math.sqrt(3))  # the octahedron's
+    p = {"edges": 8, "soft": {"soft_model": "elliptic", "torsion_per_mu": 0.2}}
+    assert bracket_factor("point", p) == pytest.approx(math.cos(math.pi / 8))
+    c, n = fgrasp.sample_generic(60, seed=5)
+    soft = dict(contact="soft", soft_model="elliptic", torsion_per_mu=0.2, edges=8)
+    closed = fgrasp.force_closure(c, n, 0.6, **soft)
+    c, n = c[closed][:5], n[closed][:5]
+    _, upper = fgrasp.quality_bounds(c, n, 0.6, **soft)
+    inscribed = fgrasp.quality(c, n, 0.6 / bracket_factor("soft", p), **soft)
+    np.testing.assert_allclose(upper, inscribed, rtol=1e-9)
 
 
 def test_the_unresisted_wrench_breaks_a_grasp_its_opposite_does_not():

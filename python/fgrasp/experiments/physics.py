@@ -30,6 +30,10 @@ OBJECTS = {
 WELL_LOADED = 0.25
 """A grasp is well loaded when its least loaded finger carries at least this share of the mean
 normal force in the settled simulation."""
+SOFT_TORSION_PER_MU = 0.1
+"""Soft contacts' torsional coefficient over the friction coefficient, in units of the object's
+largest radius: gamma = 5 mm at mu = 1 on the scene's 5 cm object, the torsion of a uniformly
+pressed patch of radius 7.5 mm (gamma = 2 mu a / 3)."""
 
 
 def ellipsoid_mesh(axes=(1.0, 0.7, 0.5), rings: int = 24, segments: int = 48) -> Mesh:
@@ -105,7 +109,11 @@ def _params(scale: str) -> dict:
         "mu_range": [0.05, 1.2],
         "edges": 8,
         "reference_edges": 64,
-        "contacts": ["point"],
+        "soft_reference_edges": 16,
+        "contacts": ["point", "soft"],
+        # MuJoCo's condim-4 elliptic cone is fgrasp's elliptic soft model; the torsional
+        # coefficient grows with mu like a contact patch's (docs/algorithms/physics-check.md).
+        "soft": {"soft_model": "elliptic", "torsion_per_mu": SOFT_TORSION_PER_MU},
         "disturbances": [0.003, 0.03],
         "settings": {"mu_min": 0.02, "mu_max": 2.5, "bisection_steps": 8},
         "early_stop_check": 6 if paper else 0,
@@ -134,6 +142,56 @@ def _grasps(mesh: Mesh, fingers: int, count: int, p: dict, seed: int) -> dict:
     }
 
 
+def _soft_model(mesh: Mesh, g: dict, p: dict) -> dict:
+    """fgrasp's answers for the same grasps with soft contacts (``p["soft"]``)."""
+    c, n, com, soft = g["contacts"], g["normals"], mesh.center_of_mass, p["soft"]
+    return {
+        "min_friction": fgrasp.min_friction(
+            c, n, center=com, edges=p["edges"], mu_max=4.0, contact="soft", **soft
+        ),
+        "min_friction_ref": fgrasp.min_friction(
+            c, n, center=com, edges=p["soft_reference_edges"], mu_max=4.0, contact="soft", **soft
+        ),
+        "q": fgrasp.quality(c, n, p["mu"], center=com, edges=p["edges"], contact="soft", **soft),
+        "phi": fgrasp.phi(c, n, p["mu"], center=com, edges=p["edges"], contact="soft", **soft),
+    }
+
+
+def elliptic_inradius(edges: int) -> float:
+    """The inradius of the elliptic soft model's unit section polytope at ``edges``
+    (docs/algorithms/contacts.md): its scaled copy by ``1 / inradius`` contains the unit sphere.
+    """
+    from scipy.spatial import ConvexHull
+
+    rings = math.ceil(edges / 4)
+    phi = 2 * np.pi * np.arange(edges) / edges
+    points = [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]]
+    for k in range(rings):
+        theta = k * np.pi / (2 * rings)
+        for sign in (1.0, -1.0) if k else (0.0,):
+            ring = np.stack(
+                [
+                    math.cos(theta) * np.cos(phi),
+                    math.cos(theta) * np.sin(phi),
+                    np.full(edges, sign * math.sin(theta)),
+                ],
+                1,
+            )
+            points.extend(ring)
+    return float(-ConvexHull(np.array(points)).equations[:, 3].max())
+
+
+def bracket_factor(contact: str, p: dict) -> float:
+    """The true cone's threshold lies in ``[factor mu_l, mu_l]`` for fgrasp's l-edge answer
+    ``mu_l``: the l-edge section at ``mu`` contains the true one at ``factor mu``."""
+    if contact == "point":
+        return math.cos(math.pi / p["edges"])
+    # With torsion_per_mu the whole elliptic section scales with mu; a fixed torsion does not.
+    if "torsion_per_mu" not in p["soft"] or p["soft"]["soft_model"] != "elliptic":
+        raise ValueError("soft: expected the elliptic model with torsion_per_mu, got " + str(p))
+    return elliptic_inradius(p["edges"])
+
+
 def _run(p: dict, ctx: Context) -> Result:
     processes = ctx.workers()
     base = sim.SimSettings(**p["settings"], seed=ctx.subseed("physics", "directions"))
@@ -156,7 +214,12 @@ def _run(p: dict, ctx: Context) -> Result:
                 mesh, fingers, per, p, ctx.subseed("physics", name, fingers)
             ),
         )
-        settings = replace(base, contact=contact, disturbance=disturbance)
+        model = g
+        if contact == "soft":
+            model = ctx.step(
+                f"{name}-{fingers}-soft-model", lambda mesh=mesh, g=g: _soft_model(mesh, g, p)
+            )
+        settings = replace(base, disturbance=disturbance, **_sim_contact(contact, p))
 
         def simulate(mesh=mesh, g=g, settings=settings):
             r = sim.slip_friction_details(
@@ -180,7 +243,7 @@ def _run(p: dict, ctx: Context) -> Result:
             "fingers": np.full(per, fingers),
             "contact": np.full(per, p["contacts"].index(contact)),
             "disturbance": np.full(per, disturbance),
-            **{k: g[k] for k in ("min_friction", "min_friction_ref", "q", "phi")},
+            **{k: model[k] for k in ("min_friction", "min_friction_ref", "q", "phi")},
             **r,
         }
         for key, value in add.items():
@@ -190,6 +253,15 @@ def _run(p: dict, ctx: Context) -> Result:
     if p["early_stop_check"]:
         numbers["early_stop"] = _early_stop_check(meshes, grasps, p, base, ctx, processes)
     return Result(numbers, arrays)
+
+
+def _sim_contact(contact: str, p: dict) -> dict:
+    """The contact keywords of `fgrasp.sim.SimSettings` for ``contact``: the same torsion
+    convention as fgrasp's (MuJoCo's torsional coefficient is a length, like gamma)."""
+    if contact == "point":
+        return {"contact": "point"}
+    soft = p["soft"]
+    return {"contact": "soft", **{k: soft[k] for k in ("torsion", "torsion_per_mu") if k in soft}}
 
 
 def _extra(g: dict, p: dict, k: int | None = None) -> np.ndarray | None:
@@ -243,10 +315,10 @@ def _agreement(sim_mu: np.ndarray, model_mu: np.ndarray) -> dict:
     }
 
 
-def _bracket(sim_mu: np.ndarray, upper: np.ndarray, edges: int) -> dict:
-    """Where the simulated value falls against the circular cone's bracket: the l-edge cone
-    inscribed in the circular cone of mu is circumscribed about the one of mu cos(pi / l)."""
-    lower = upper * math.cos(math.pi / edges)
+def _bracket(sim_mu: np.ndarray, upper: np.ndarray, factor: float) -> dict:
+    """Where the simulated value falls against the true cone's bracket ``[factor mu_l, mu_l]``
+    (`bracket_factor`)."""
+    lower = upper * factor
     finite = np.isfinite(sim_mu)
     s, lo, hi = sim_mu[finite], lower[finite], upper[finite]
     return {
@@ -300,6 +372,7 @@ def _summaries(x: dict, p: dict, ctx: Context) -> list[dict]:
     rng = np.random.default_rng(ctx.subseed("physics", "bootstrap"))
     out = []
     for ci, contact in enumerate(p["contacts"]):
+        factor = bracket_factor(contact, p)
         for disturbance in p["disturbances"]:
             sel = (x["contact"] == ci) & (x["disturbance"] == disturbance)
             well = sel & (x["load_share"] >= WELL_LOADED)
@@ -308,7 +381,7 @@ def _summaries(x: dict, p: dict, ctx: Context) -> list[dict]:
                 row[label] = {
                     "vs_l_edge": _agreement(x["slip"][mask], x["min_friction"][mask]),
                     "vs_circular": _agreement(x["slip"][mask], x["min_friction_ref"][mask]),
-                    "bracket": _bracket(x["slip"][mask], x["min_friction"][mask], p["edges"]),
+                    "bracket": _bracket(x["slip"][mask], x["min_friction"][mask], factor),
                 }
             for oi, name in enumerate(p["objects"]):
                 mask = sel & (x["object"] == oi)
@@ -333,14 +406,21 @@ def _report(p: dict, r: Result, ctx: Context) -> str:
 
     x = r.arrays
     fig = plot_slip_friction(
-        x, p["objects"], p["contacts"], p["disturbances"], WELL_LOADED, ctx.figure("physics_check")
+        x,
+        p["objects"],
+        p["contacts"],
+        p["disturbances"],
+        WELL_LOADED,
+        ctx.figure("physics_check"),
+        edges=p["edges"],
+        bracket_factors=[bracket_factor(contact, p) for contact in p["contacts"]],
     )
     s = p["settings"]
     defaults = sim.SimSettings()
     resolution = (s["mu_max"] / s["mu_min"]) ** (2.0 ** -s["bisection_steps"]) - 1
     head = (
         "| contact, disturbance | grasps | set | inf | Spearman | median rel. error | "
-        "median signed | within 10 % | within 25 % | circular bracket below / inside / above |"
+        "median signed | within 10 % | within 25 % | true-cone bracket below / inside / above |"
     )
     lines = [head, "|---|---|---|---|---|---|---|---|---|---|"]
     objects = ["| contact, disturbance | " + " | ".join(p["objects"]) + " |"]
@@ -353,7 +433,9 @@ def _report(p: dict, r: Result, ctx: Context) -> str:
     for row in r.numbers["groups"]:
         label = f"{row['contact']}, {row['disturbance']:g}"
         for group in ("all", "well_loaded"):
-            for ref, name in (("vs_l_edge", f"l = {p['edges']}"), ("vs_circular", "circular")):
+            true_cone = "circular" if row["contact"] == "point" else "elliptic"
+            refs = (("vs_l_edge", f"l = {p['edges']}"), ("vs_circular", true_cone))
+            for ref, name in refs:
                 a = row[group][ref]
                 b = row[group]["bracket"]
                 bracket = (
@@ -392,12 +474,24 @@ def _report(p: dict, r: Result, ctx: Context) -> str:
         else "Early stopping was not re-checked at this scale."
     )
     error = max(row["max_normal_error"] for row in r.numbers["groups"])
-    gap = (
-        ""
-        if "soft" in p["contacts"]
-        else " Soft contacts are not compared: fgrasp's quality functions have no soft-contact "
-        'model yet (`fgrasp.sim` simulates them with `contact="soft"`).'
-    )
+    soft_text = ""
+    if "soft" in p["contacts"]:
+        soft = p["soft"]
+        gamma = (
+            f"gamma = {soft['torsion_per_mu']:g} mu"
+            if "torsion_per_mu" in soft
+            else f"gamma = {soft['torsion']:g}"
+        )
+        soft_text = (
+            " Soft contacts: MuJoCo's condim 4 with elliptic cones, whose torsional coefficient "
+            f"({gamma}, in units of the object's largest radius, scaled with it) multiplies the "
+            "normal force like fgrasp's gamma; fgrasp's side is its elliptic soft model "
+            f'(`soft_model="{soft["soft_model"]}"`, the same cone), at l = {p["edges"]}, '
+            f"whose true-cone bracket is [{bracket_factor('soft', p):.4f} mu, mu]; 'elliptic' is "
+            f"the {p['soft_reference_edges']}-edge value, within "
+            f"{100 * (1 / elliptic_inradius(p['soft_reference_edges']) - 1):.2f} % of the true "
+            "cone's. The disturbance directions are the same for both contact models."
+        )
     return "\n".join(
         [
             f"{p['per_object']} grasps on each of {len(p['objects'])} convex objects ("
@@ -430,7 +524,7 @@ def _report(p: dict, r: Result, ctx: Context) -> str:
             f"{p['reference_edges']}-edge value, within "
             f"{100 * (1 / math.cos(math.pi / p['reference_edges']) - 1):.2f} % of the circular "
             f"cone's. Well-loaded: the least loaded finger carries at least {WELL_LOADED:g} of "
-            "the mean normal force in the settled simulation." + gap,
+            "the mean normal force in the settled simulation." + soft_text,
             "",
             f"![physics check](figures/{fig.name})",
             "",

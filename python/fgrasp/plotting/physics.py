@@ -19,18 +19,23 @@ def plot_slip_friction(
     well_loaded: float,
     path: str | os.PathLike[str],
     edges: int = 8,
+    bracket_factors: Sequence[float] | None = None,
 ):
     """Simulated slip friction against fgrasp's minimum friction, one panel per contact model
-    and disturbance size; the horizontal bars span the circular cone's bracket
-    [mu cos(pi / edges), mu]; hollow markers are grasps with a nearly unloaded finger."""
+    and disturbance size; the horizontal bars span the true cone's bracket [f mu, mu], with
+    ``f`` of ``bracket_factors`` per contact model (default cos(pi / edges), the circular
+    cone's); hollow markers are grasps with a nearly unloaded finger."""
     fig, axes = subplots(
         len(contacts),
         len(disturbances),
         figsize=(4.2 * len(disturbances), 4.0 * len(contacts)),
         squeeze=False,
     )
+    if bracket_factors is None:
+        bracket_factors = [math.cos(math.pi / edges)] * len(contacts)
     top = 0.0
     for row, (ci, contact) in zip(axes, enumerate(contacts)):
+        factor = bracket_factors[ci]
         for ax, disturbance in zip(row, disturbances):
             sel = (x["contact"] == ci) & (x["disturbance"] == disturbance)
             for oi, name in enumerate(objects):
@@ -42,9 +47,9 @@ def plot_slip_friction(
                 )
                 color = f"C{oi}"
                 ax.errorbar(
-                    mf * (1 + math.cos(math.pi / edges)) / 2,
+                    mf * (1 + factor) / 2,
                     slip,
-                    xerr=mf * (1 - math.cos(math.pi / edges)) / 2,
+                    xerr=mf * (1 - factor) / 2,
                     fmt="none",
                     ecolor=color,
                     alpha=0.4,
