@@ -80,6 +80,8 @@ def test_each_input_format_gives_the_reference_columns(tmp_path, grasps):
 
 @pytest.mark.parametrize("suffix", [".parquet", ".csv", ".npz"])
 def test_each_output_format_round_trips(tmp_path, grasps, suffix):
+    if suffix == ".parquet":
+        pytest.importorskip("pyarrow")  # optional: the minimum-versions run has none
     c, n = grasps
     np.savez(tmp_path / "g.npz", contacts=c, normals=n)
     memory = fgrasp.score(tmp_path / "g.npz", mu=MUS, friction=LAW, progress=False).columns
