@@ -55,6 +55,13 @@ def real_array(x: npt.ArrayLike, name: str, *, finite: bool = False) -> np.ndarr
     return a
 
 
+def core_array(a: npt.ArrayLike, dtype=float) -> np.ndarray:
+    """``a`` as the core reads it: C-contiguous and aligned for ``dtype``. Unpickled and
+    deserialised buffers (Dask, pickle protocol 5) can start at any byte, and the core's loads of
+    a misaligned double are undefined behaviour; such an array is copied."""
+    return np.require(a, dtype=dtype, requirements=("C_CONTIGUOUS", "ALIGNED"))
+
+
 def shaped(a: np.ndarray, name: str, shape: tuple[int | None, ...], text: str) -> np.ndarray:
     """Checks ``a.shape`` against ``shape`` (None: any length); ``text`` spells it for the user."""
     if a.ndim != len(shape) or any(s is not None and s != t for s, t in zip(shape, a.shape)):
@@ -116,7 +123,7 @@ def grasp_batch(contacts, normals, center=None, tangents=None) -> GraspBatch:
             t = t[None]
         if t.shape != c.shape:
             raise fail("tangents", f"the shape of normals {n.shape}", t)
-        t = np.ascontiguousarray(t)
+        t = core_array(t)
     z = None
     if center is not None:
         z = real_array(center, "center")
@@ -124,8 +131,8 @@ def grasp_batch(contacts, normals, center=None, tangents=None) -> GraspBatch:
             z = z[None]
         elif z.ndim != 2 or z.shape[1] != 3 or z.shape[0] != c.shape[0] or single:
             raise fail("center", f"shape (3,) or (N, 3) with N = {c.shape[0]}", z)
-        z = np.ascontiguousarray(z)
-    return GraspBatch(np.ascontiguousarray(c), np.ascontiguousarray(n), z, t, single)
+        z = core_array(z)
+    return GraspBatch(core_array(c), core_array(n), z, t, single)
 
 
 def friction_values(mu: npt.ArrayLike, name: str = "mu") -> tuple[np.ndarray, bool]:

@@ -165,7 +165,7 @@ class ParallelJaw:
             raise v.fail("poses", "poses of shape (N, 4, 4)", p)
         contacts, normals, surface, valid, width = _core.pad_contacts(
             mesh._core,
-            np.ascontiguousarray(p),
+            v.core_array(p),
             self.opening,
             self.depth[0],
             self.depth[1],

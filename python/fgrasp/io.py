@@ -152,7 +152,7 @@ def check_poses(poses: npt.ArrayLike, name: str = "poses") -> np.ndarray:
             f"{name}: expected rigid transforms, row {i} is not one "
             "(NaN, a last row other than (0, 0, 0, 1), or no rotation)"
         )
-    return np.ascontiguousarray(p)
+    return v.core_array(p)
 
 
 @dataclass(frozen=True)

@@ -63,7 +63,7 @@ class Mesh:
         f = np.asarray(faces)
         if f.ndim != 2 or f.shape[1] < 3 or (f.size and not np.issubdtype(f.dtype, np.integer)):
             raise v.fail("faces", "integer polygons of shape (F, k), k >= 3", f)
-        self._set(_core.MeshCore(np.ascontiguousarray(vertices), f.astype(np.int64)), name)
+        self._set(_core.MeshCore(v.core_array(vertices), v.core_array(f, np.int64)), name)
 
     @classmethod
     def load(cls, path: str | os.PathLike, *, name: str | None = None) -> Mesh:
@@ -226,7 +226,7 @@ class Mesh:
     # -- the contact-surface protocol ------------------------------------------------------------
     def _locate(self, x: np.ndarray):
         flat = x.reshape(-1, 3)
-        near, faces, bary, _ = self._core.closest(np.ascontiguousarray(flat), 0)
+        near, faces, bary, _ = self._core.closest(v.core_array(flat), 0)
         return near, faces, bary
 
     def check_coordinates(self, x: npt.ArrayLike, name: str = "coords") -> np.ndarray:
@@ -313,7 +313,7 @@ def _points(x: npt.ArrayLike, name: str) -> np.ndarray:
     a = v.real_array(x, name)
     if a.ndim != 2 or a.shape[1] != 3:
         raise v.fail(name, "shape (N, 3)", a)
-    return np.ascontiguousarray(a)
+    return v.core_array(a)
 
 
 def _principal_axes(mesh: Mesh) -> np.ndarray:

@@ -121,3 +121,27 @@ def test_a_user_objective_that_raises_is_wrapped_naming_it():
 def test_size_arguments_have_documented_limits(call, name):
     with pytest.raises(ValueError, match=f"^{name}: expected"):
         call()
+
+
+def test_misaligned_buffers_are_read_as_aligned_copies():
+    # Deserialised buffers (Dask, pickle protocol 5) can start at any byte; the core must get
+    # an aligned copy (a misaligned double load is undefined behaviour, which UBSan reports).
+    c, n = fgrasp.sample_generic(20, seed=4)
+
+    def misaligned(a):
+        raw = np.zeros(a.nbytes + 1, np.uint8)
+        b = np.frombuffer(raw.data, dtype=a.dtype, count=a.size, offset=1).reshape(a.shape)
+        b[...] = a
+        assert not b.flags.aligned
+        return b
+
+    assert np.array_equal(
+        fgrasp.quality(misaligned(c), misaligned(n), 0.6), fgrasp.quality(c, n, 0.6)
+    )
+    v = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)
+    f = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+                  [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]])  # fmt: skip
+    mesh = fgrasp.Mesh(misaligned(v), misaligned(f))
+    assert mesh.volume == pytest.approx(1.0)
+    q = misaligned(np.array([[0.5, 0.5, 2.0], [0.2, 0.3, -1.0]]))
+    assert np.allclose(mesh.closest(q)[0], [[0.5, 0.5, 1.0], [0.2, 0.3, 0.0]])
