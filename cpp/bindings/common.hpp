@@ -85,6 +85,20 @@ inline BatchArrays batch_arrays(const Array& contacts, const Array& normals,
 }
 
 // The contact model from the keywords of the Python API (torsion 0: none given).
+// Polls for Ctrl-C between chunks of a batch that runs without the GIL.
+inline bool python_interrupted(Index) {
+  py::gil_scoped_acquire gil;
+  return PyErr_CheckSignals() != 0;
+}
+
+inline Method method_from(const std::string& name) {
+  if (name == "auto") return Method::Auto;
+  if (name == "qhull") return Method::Qhull;
+  if (name == "fast") return Method::Fast;
+  throw std::invalid_argument("method: expected \"auto\", \"qhull\" or \"fast\", got \"" + name +
+                              "\"");
+}
+
 inline ContactModel contact_from(const std::string& contact, const std::string& soft_model,
                                  double torsion, bool torsion_per_mu) {
   ContactModel model;

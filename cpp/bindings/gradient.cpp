@@ -6,21 +6,10 @@
 namespace py = pybind11;
 using namespace fgrasp;
 using fgrasp::bindings::Array;
+using fgrasp::bindings::method_from;
+using fgrasp::bindings::python_interrupted;
 
 namespace {
-
-bool python_interrupted(Index) {
-  py::gil_scoped_acquire gil;
-  return PyErr_CheckSignals() != 0;
-}
-
-Method method_named(const std::string& name) {
-  if (name == "auto") return Method::Auto;
-  if (name == "qhull") return Method::Qhull;
-  if (name == "fast") return Method::Fast;
-  throw std::invalid_argument("method: expected \"auto\", \"qhull\" or \"fast\", got \"" + name +
-                              "\"");
-}
 
 py::array_t<double> vector_array(std::vector<double>&& v) {
   const std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(v.size())};
@@ -39,7 +28,7 @@ py::dict gradient_batch_py(const Array& contacts, const Array& normals,
   options.wrench.torque_scale = torque_scale;
   options.wrench.contact = bindings::contact_from(contact, soft_model, torsion, torsion_per_mu);
   options.threads = threads;
-  options.method = method_named(method);
+  options.method = method_from(method);
   GradientBatch out;
   bool finished = false;
   {

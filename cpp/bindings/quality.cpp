@@ -7,22 +7,10 @@
 namespace py = pybind11;
 using namespace fgrasp;
 using fgrasp::bindings::Array;
+using fgrasp::bindings::method_from;
+using fgrasp::bindings::python_interrupted;
 
 namespace {
-
-// Polls for Ctrl-C between chunks of a batch that runs without the GIL.
-bool python_interrupted(Index) {
-  py::gil_scoped_acquire gil;
-  return PyErr_CheckSignals() != 0;
-}
-
-Method method_from(const std::string& name) {
-  if (name == "auto") return Method::Auto;
-  if (name == "qhull") return Method::Qhull;
-  if (name == "fast") return Method::Fast;
-  throw std::invalid_argument("method: expected \"auto\", \"qhull\" or \"fast\", got \"" + name +
-                              "\"");
-}
 
 Want want_from(const std::string& name) {
   if (name == "quality") return Want::Quality;
