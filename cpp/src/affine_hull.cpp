@@ -29,6 +29,9 @@ AffineHull analyse_affine_hull(const Wrenches& w, double band) {
   }
   a.offset = std::sqrt(absent);
   a.thin_offset = std::abs(v.col(5).dot(mean));
+  a.mean = mean;
+  a.directions = v;
+  a.reach = reach;
   return a;
 }
 
@@ -93,27 +96,69 @@ bool has_close_rows(const Wrenches& w, double radius) {
   return found;
 }
 
-bool merge_close_rows(const Wrenches& w, double radius, Wrenches& out) {
+namespace {
+
+// One pass of merge_close_rows: each component of the within-radius pairs becomes its centroid.
+bool merge_pass(const Wrenches& w, double radius, Wrenches& out) {
   sweep.sort(w, radius);
-  thread_local std::vector<Index> stands_for;
-  stands_for.resize(static_cast<size_t>(w.rows()));
+  const size_t n = static_cast<size_t>(w.rows());
+  // Union-find over the pairs within radius: the components do not depend on the rows' order.
+  thread_local std::vector<Index> parent;
+  parent.resize(n);
+  std::iota(parent.begin(), parent.end(), Index{0});
+  const auto root = [&](Index i) {
+    while (parent[static_cast<size_t>(i)] != i) {
+      parent[static_cast<size_t>(i)] = parent[static_cast<size_t>(parent[static_cast<size_t>(i)])];
+      i = parent[static_cast<size_t>(i)];
+    }
+    return i;
+  };
   const double r2 = radius * radius;
-  bool changed = false;
-  // In index order, so every earlier row already has its final representative.
-  for (Index b = 0; b < w.rows(); ++b) {
-    Index first = b;
+  bool close = false;
+  for (Index b = 0; b < w.rows(); ++b)
     sweep.near(b, [&](Index a) {
-      if (a < first && stands_for[static_cast<size_t>(a)] == a &&
-          (w.row(a) - w.row(b)).squaredNorm() <= r2)
-        first = a;
+      const double d2 = (w.row(a) - w.row(b)).squaredNorm();
+      if (d2 <= r2) {
+        close = close || d2 > 0.0;
+        const Index ra = root(a), rb = root(b);
+        if (ra != rb) parent[static_cast<size_t>(std::max(ra, rb))] = std::min(ra, rb);
+      }
       return true;
     });
-    stands_for[static_cast<size_t>(b)] = first;
-    changed = changed || w.row(first) != w.row(b);
+  if (!close) return false;  // exact duplicates only
+  // Each component stands for its centroid: a function of the set, not of its order, and moved
+  // by a rigid motion of the grasp with it.
+  thread_local std::vector<Index> members;
+  thread_local std::vector<char> duplicates;  // every member equals the component's root row
+  members.assign(n, 0);
+  duplicates.assign(n, 1);
+  Wrenches sum = Wrenches::Zero(w.rows(), 6);
+  for (Index i = 0; i < w.rows(); ++i) {
+    const size_t r = static_cast<size_t>(root(i));
+    sum.row(static_cast<Index>(r)) += w.row(i);
+    ++members[r];
+    if (w.row(i) != w.row(static_cast<Index>(r))) duplicates[r] = 0;
   }
-  if (!changed) return false;
   out.resize(w.rows(), 6);
-  for (Index i = 0; i < w.rows(); ++i) out.row(i) = w.row(stands_for[static_cast<size_t>(i)]);
+  for (Index i = 0; i < w.rows(); ++i) {
+    const size_t r = static_cast<size_t>(root(i));
+    // A component of exact duplicates keeps its rows' bits (their mean may round differently).
+    if (duplicates[r]) out.row(i) = w.row(i);
+    else out.row(i) = sum.row(static_cast<Index>(r)) / static_cast<double>(members[r]);
+  }
+  return true;
+}
+
+}  // namespace
+
+bool merge_close_rows(const Wrenches& w, double radius, Wrenches& out) {
+  if (!merge_pass(w, radius, out)) return false;
+  // Two centroids can lie within radius of each other (or of a row) though no two of their
+  // members do; merge again until the rows that remain are pairwise farther apart than radius,
+  // as the qhull path needs (sub-band clusters can make qhull's merging run without end). Each
+  // pass removes at least one distinct row, so this ends within w.rows() passes.
+  Wrenches next;
+  for (Index pass = 0; pass < w.rows() && merge_pass(out, radius, next); ++pass) out.swap(next);
   return true;
 }
 

@@ -11,6 +11,9 @@ struct AffineHull {
   int dimension = 0;         ///< principal directions kept (6: W spans R^6)
   double offset = 0.0;       ///< dist(0, aff W): the centroid's part along the absent directions
   double thin_offset = 0.0;  ///< the centroid's part along the thinnest principal direction alone
+  Vec6 mean = Vec6::Zero();  ///< the centroid c
+  Eigen::Matrix<double, 6, 6> directions = Eigen::Matrix<double, 6, 6>::Identity();  ///< v_k
+  Vec6 reach = Vec6::Zero();  ///< max_i |<w_i - c, v_k>| along each v_k
 };
 
 /// The principal directions v_k of the centred set (c the centroid, by an SVD) and, along each,
@@ -24,10 +27,11 @@ AffineHull analyse_affine_hull(const Wrenches& w, double band);
 /// True if two rows of w differ by a Euclidean distance in (0, radius]. Throws only std::bad_alloc.
 bool has_close_rows(const Wrenches& w, double radius);
 
-/// Rows closer than `radius` stand for one: in index order, a row within `radius` of an earlier
-/// row that stands for itself becomes a copy of the first such row. Writes the result to `out`
-/// and returns true only if some row changed (exact duplicates change nothing); `out` is
-/// untouched otherwise. Deterministic; throws only std::bad_alloc.
+/// Rows closer than `radius` stand for one: the components of the pairs within `radius` (chains
+/// included) are each replaced by their centroid, so that the result depends on the set of rows
+/// and not on their order. Writes the result to `out` and returns true only if some pair of
+/// distinct rows was that close (exact duplicates change nothing); `out` is untouched otherwise.
+/// Deterministic; throws only std::bad_alloc.
 bool merge_close_rows(const Wrenches& w, double radius, Wrenches& out);
 
 }  // namespace fgrasp::detail

@@ -27,6 +27,48 @@ FILE* qhull_sink() {
   return sink;
 }
 
+// The coordinates qhull sees: the wrenches themselves, or, where qhull fails on them with every
+// option set, their whitened image y = D V^T (w - c), D = diag(1 / reach_k) over the principal
+// directions. qhull's precision tolerances are relative to the coordinates' size, so facets
+// across directions 1e-9 thin (several cones at one contact point at tiny mu) can defeat all
+// its merging options; the affine image has the same facets, well conditioned. A facet
+// <a, y> + o <= 0 is <V D a, w> - <V D a, c> + o <= 0 in wrench space. Only a fallback: whitening
+// also resolves structure that qhull's merging leaves out of the raw hull, far below the band.
+struct Frame {
+  bool whitened = false;
+  Vec6 mean = Vec6::Zero();
+  Eigen::Matrix<double, 6, 6> to_normal = Eigen::Matrix<double, 6, 6>::Identity();  // V D
+
+  static Frame whitening(const detail::AffineHull& a) {
+    Frame f;
+    f.whitened = true;
+    f.mean = a.mean;
+    f.to_normal = a.directions * a.reach.cwiseInverse().asDiagonal();
+    return f;
+  }
+
+  /// Row-major n x 6 coordinates of w for qhull.
+  std::vector<double> points(const Wrenches& w) const {
+    if (!whitened) return {w.data(), w.data() + w.size()};
+    const Wrenches y = (w.rowwise() - mean.transpose()) * to_normal;
+    return {y.data(), y.data() + y.size()};
+  }
+
+  /// A qhull facet (unit normal a and offset o in qhull's coordinates) as lambda, its offset in
+  /// wrench space, and its unit outward normal there.
+  double to_wrench_space(const double* a, double o, Vec6& normal) const {
+    const Eigen::Map<const Vec6> qhull_normal(a);
+    if (!whitened) {
+      normal = qhull_normal;
+      return -o;
+    }
+    const Vec6 n = to_normal * qhull_normal;
+    const double length = n.norm();
+    normal = n / length;
+    return (n.dot(mean) - o) / length;
+  }
+};
+
 // One qhT per call: libqhull_r is reentrant when each thread owns its qhT.
 class QhullRun {
  public:
@@ -45,30 +87,33 @@ class QhullRun {
                         const_cast<char*>(options), nullptr, qhull_sink());
   }
 
-  /// min over facets of lambda_j = -offset_j (qhull's facets satisfy <v, x> + offset <= 0).
-  /// `plane` (if any) gets that facet's unit outward normal and the runner-up offset.
-  double min_offset(int& facets, detail::QhullPlane* plane) {
+  /// min over facets of lambda_j = -offset_j (qhull's facets satisfy <v, x> + offset <= 0), in
+  /// the wrench space `frame` maps back to. `plane` (if any) gets that facet's unit outward
+  /// normal and the runner-up offset.
+  double min_offset(const Frame& frame, int& facets, detail::QhullPlane* plane) {
     qhT* qh = &qh_;  // the FORALL macros name it qh
     facetT* facet;
-    facetT* least = nullptr;
+    Vec6 least_normal = Vec6::Zero();
     double lambda_min = HUGE_VAL;
     facets = 0;
     FORALLfacets {
-      if (-facet->offset < lambda_min) {
-        lambda_min = -facet->offset;
-        least = facet;
+      Vec6 normal;
+      const double lambda = frame.to_wrench_space(facet->normal, facet->offset, normal);
+      if (lambda < lambda_min) {
+        lambda_min = lambda;
+        least_normal = normal;
       }
       ++facets;
     }
-    if (plane && least) {
+    if (plane && facets > 0) {
       plane->known = true;
-      for (int c = 0; c < 6; ++c) plane->normal[c] = least->normal[c];
+      plane->normal = least_normal;
       FORALLfacets {
-        double d = 0.0;
-        for (int c = 0; c < 6; ++c)
-          d += (facet->normal[c] - least->normal[c]) * (facet->normal[c] - least->normal[c]);
+        Vec6 normal;
+        const double lambda = frame.to_wrench_space(facet->normal, facet->offset, normal);
         // Simplicial facets of one hyperplane ("Q0") have normals equal to rounding.
-        if (std::sqrt(d) > 1e-8) plane->runner_up = std::min(plane->runner_up, -facet->offset);
+        if ((normal - least_normal).norm() > 1e-8)
+          plane->runner_up = std::min(plane->runner_up, lambda);
       }
     }
     return lambda_min;
@@ -107,14 +152,19 @@ QualityResult quality_qhull(const Wrenches& input, QhullPlane* plane) {
   // "Q0": no pre-merging, the fast exact option on these inputs (about 3x faster than merged
   // facets and exact to 1e-15); on a precision error retry with qhull's merged defaults, whose
   // merged facets are still exact supporting hyperplanes to ~1e-15, then with its centrum
-  // pre-merging "C-0", which builds nearly collapsed cones where the defaults give up.
-  static const char* const kOptions[] = {"qhull Q0", "qhull", "qhull C-0"};
-  for (int attempt = 0; attempt < 3; ++attempt) {
-    std::vector<double> points(w.data(), w.data() + w.size());
+  // pre-merging "C-0", which builds nearly collapsed cones where the defaults give up, and last
+  // with "Q12", which accepts the wide merges of duplicated ridges that clusters of cones at one
+  // contact point produce at tiny mu (without it, such sets fell through to the thinnest-direction
+  // guess below, off by up to 96 % from the exact hull).
+  static const char* const kOptions[] = {"qhull Q0", "qhull", "qhull C-0", "qhull Q12"};
+  const Frame frames[] = {Frame{}, Frame::whitening(affine)};
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    const Frame& frame = frames[attempt / 4];
+    std::vector<double> points = frame.points(w);
     QhullRun run;
-    if (run.run(points, kOptions[attempt]) != qh_ERRnone) continue;
+    if (run.run(points, kOptions[attempt % 4]) != qh_ERRnone) continue;
     int facets = 0;
-    const double q = run.min_offset(facets, plane);
+    const double q = run.min_offset(frame, facets, plane);
     return snap_quality(q, band, Solver::Qhull, facets,
                         attempt == 0 ? HullStatus::Full : HullStatus::Retried);
   }

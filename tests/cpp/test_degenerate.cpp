@@ -380,7 +380,7 @@ TEST_CASE("the affine hull keeps a direction only where some wrench lies beyond 
   CHECK(detail::analyse_affine_hull(Wrenches(0, 6), band).dimension == 0);
 }
 
-TEST_CASE("rows closer than the band stand for one; exact duplicates change nothing") {
+TEST_CASE("rows closer than the band stand for their centroid; exact duplicates change nothing") {
   std::mt19937_64 rng(46);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   Wrenches w = Wrenches::NullaryExpr(6, 6, [&] { return unit(rng); });
@@ -388,18 +388,46 @@ TEST_CASE("rows closer than the band stand for one; exact duplicates change noth
   w.row(4) = w.row(0);
   w(4, 5) += 1e-11;  // a near one
   w.row(5) = w.row(4);
-  w(5, 2) += 1e-11;  // near 4 (which stands for 0) and 0
+  w(5, 2) += 1e-11;  // near 4 and 0: one component {0, 4, 5}
   Wrenches out;
   REQUIRE(detail::merge_close_rows(w, 1e-10, out));
-  CHECK(out.row(4) == w.row(0));
-  CHECK(out.row(5) == w.row(0));
-  CHECK(out.row(3) == w.row(1));
-  CHECK(out.topRows(4) == w.topRows(4));
+  const Eigen::RowVectorXd centroid = (w.row(0) + w.row(4) + w.row(5)) / 3.0;
+  for (const Index i : {0, 4, 5}) CHECK((out.row(i) - centroid).norm() < 1e-15);
+  CHECK(out.row(4) == out.row(0));
+  CHECK(out.row(5) == out.row(0));
+  CHECK(out.row(1) == w.row(1));
+  CHECK(out.row(2) == w.row(2));
+  CHECK(out.row(3) == w.row(3));
   CHECK(detail::has_close_rows(w, 1e-10));
+  // The components do not depend on the rows' order (the old first-row rule did).
+  const std::vector<Index> perm = {5, 2, 4, 1, 3, 0};
+  Wrenches permuted(6, 6), out_permuted;
+  for (Index i = 0; i < 6; ++i) permuted.row(i) = w.row(perm[static_cast<size_t>(i)]);
+  REQUIRE(detail::merge_close_rows(permuted, 1e-10, out_permuted));
+  for (Index i = 0; i < 6; ++i)
+    CHECK((out_permuted.row(i) - out.row(perm[static_cast<size_t>(i)])).norm() < 1e-15);
   w.row(4) = w.row(0);
   w.row(5) = w.row(0);
   CHECK_FALSE(detail::merge_close_rows(w, 1e-10, out));
   CHECK_FALSE(detail::has_close_rows(w, 1e-10));
+}
+
+TEST_CASE("merged rows end up farther apart than the band, centroids included") {
+  // a and b are 0.9 r apart, c is 1.03 r from both but 0.93 r from their centroid: one pass
+  // leaves (a + b) / 2 and c within the band; the merge goes on until they are one point.
+  const double r = 1e-10;
+  Wrenches w = Wrenches::Zero(4, 6);
+  w.col(5).setConstant(1.0);
+  w(1, 0) = 0.9 * r;
+  w(2, 0) = 0.45 * r;
+  w(2, 1) = 0.93 * r;
+  w(3, 2) = 1.0;  // far from the others: untouched
+  Wrenches out;
+  REQUIRE(detail::merge_close_rows(w, r, out));
+  const Eigen::RowVectorXd centroid = w.topRows(3).colwise().mean();
+  for (Index i = 0; i < 3; ++i) CHECK((out.row(i) - centroid).norm() < 1e-15);
+  CHECK(out.row(3) == w.row(3));
+  CHECK_FALSE(detail::has_close_rows(out, r));
 }
 
 namespace {
@@ -487,4 +515,72 @@ TEST_CASE("nearly collapsed cones of random grasps: fast Q^ within its slack of 
     }
   }
   CHECK(refereed <= 2);  // a referee costs seconds; qhull is as close as this nearly always
+}
+
+namespace {
+// Six contacts at three points, two of them the same contact with different tangents, at
+// mu = 1e-9: a full-dimensional set whose thin directions are ~1e-9 wide. Rotated by R and moved
+// by s, its raw hull defeated every qhull option set (Q^ fell back to the thinnest-direction
+// guess, -0.0029 against the exact hull's -0.2864), and the first-row merge of the two
+// interleaved cones depended on the rows' order.
+Grasp repeated_contacts_case() {
+  Grasp g;
+  g.contacts.resize(6, 3);
+  g.normals.resize(6, 3);
+  g.tangents = Points3(6, 3);
+  const double p[3] = {1.0190018981163276, -0.8317536476853743, 1.2538802351266158};
+  const double n0[3] = {-0.7920398823718979, 0.33627256856664356, -0.509503272179779};
+  const double n1[3] = {0.19791795347278887, 0.821082679615253, -0.535398652341392};
+  const double n2[3] = {0.9096082967630765, 0.1430889817552856, 0.39004908634684743};
+  g.contacts << 0.25849922707680106, 0.5927785748319908, -0.28267398613305106, 1.8666464753199645,
+      0.34225344468516355, 0.03525852372435293, p[0], p[1], p[2], p[0], p[1], p[2], p[0], p[1],
+      p[2], p[0], p[1], p[2];
+  g.normals << n0[0], n0[1], n0[2], n1[0], n1[1], n1[2], n2[0], n2[1], n2[2], n2[0], n2[1], n2[2],
+      n1[0], n1[1], n1[2], n0[0], n0[1], n0[2];
+  *g.tangents << 0.21958210749859838, -0.6218183801007537, -0.7517483623097215, 0.7172761920027144,
+      -0.4935912473054879, -0.49181555990990955, -0.267272206520433, 0.9203011494247675,
+      0.28567702390838323, -0.07410382040338945, 0.9796432890083769, -0.18656808436190767,
+      -0.4422100258796158, -0.41267059107162296, -0.7963374135855649, -0.4583319091254999,
+      -0.8788571907912257, 0.13244583523814388;
+  return g;
+}
+}  // namespace
+
+TEST_CASE("repeated contacts at tiny mu: Q^ is invariant under rigid motions and permutations") {
+  const Grasp g = repeated_contacts_case();
+  Eigen::Matrix3d r;
+  r << 0.3240912733417903, 0.8141287861071285, 0.48182898021541903, 0.6430360734772562,
+      0.1839905969647399, -0.743405722627632, -0.6938800002526735, 0.5507647227812364,
+      -0.4638844310699141;
+  const Eigen::RowVector3d s(-0.8295904637359715, 0.3943074491735725, 1.3669192090869875);
+  Grasp moved = g;
+  moved.contacts = (g.contacts * r.transpose()).rowwise() + s;
+  moved.normals = g.normals * r.transpose();
+  *moved.tangents = *g.tangents * r.transpose();
+  moved.center = s.transpose();
+  const std::vector<Index> perm = {5, 2, 0, 4, 1, 3};
+  Grasp permuted = g;
+  for (Index i = 0; i < 6; ++i) {
+    const Index j = perm[static_cast<size_t>(i)];
+    permuted.contacts.row(i) = g.contacts.row(j);
+    permuted.normals.row(i) = g.normals.row(j);
+    permuted.tangents->row(i) = g.tangents->row(j);
+  }
+  const double mu = 1e-9;
+  const WrenchOptions options{12, 1.0};
+  const Wrenches w = wrench_points(g, mu, options);
+  const double expected = quality_qhull(w).signed_quality;
+  // The exact hull of the rows themselves, test::exact_oracle(w) printed with %.17g (recorded:
+  // CGAL's recursive visibility search overflows the stack under ASan on 72 rows). The
+  // interleaved cones' edges lie 1e-10 apart; their centroids move Q^ by less than the ~1e-7
+  // relative conditioning of 1e-9-thin facets; the first-row merge moved it by 2.3e-4.
+  CHECK(expected == Approx(-0.28637310671711674).epsilon(1e-6));
+  for (const Grasp* other : {&moved, &permuted}) {
+    const Wrenches wo = wrench_points(*other, mu, options);
+    const QualityResult q = quality_qhull(wo);
+    CHECK(q.status != HullStatus::Failed);
+    CHECK(q.signed_quality == Approx(expected).epsilon(1e-6));
+    for (Method method : {Method::Auto, Method::Fast})
+      CHECK(evaluate(wo, method, Want::Signed).signed_quality == Approx(expected).epsilon(1e-6));
+  }
 }

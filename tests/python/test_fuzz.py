@@ -8,6 +8,7 @@ property); bench/soak_quality.py runs the same invariants over hundreds of thous
 from __future__ import annotations
 
 import os
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -151,3 +152,26 @@ def test_soft_contacts_give_one_answer_that_grows_with_mu(case, mus, model):
     q = fgrasp.quality(case.contacts, case.normals, mus, **kw)
     assert np.all(np.diff(q) >= -tol)
     assert np.array_equal(q > 0, closed[0])
+
+
+def test_repeated_contacts_at_tiny_mu_are_invariant_under_permutations_and_rigid_motions():
+    """The soak's finding: six contacts at a few points, mu = 1e-9, where qhull failed on some
+    rotated copies with every option set and the near-row merge depended on the rows' order
+    (about 3 % of such grasps moved by up to 0.97)."""
+    rng = np.random.default_rng(12)
+    cases = [draw(rng, "repeated", 6) for _ in range(300)]
+    mu, edges = 1e-9, 12
+    c = np.stack([x.contacts for x in cases])
+    n = np.stack([x.normals for x in cases])
+    t = np.stack([x.tangents for x in cases])
+    z = np.stack([x.center for x in cases])
+    kw = dict(edges=edges, signed=True)
+    q0 = fgrasp.quality(c, n, mu, tangents=t, center=z, **kw)
+    perm = rng.permutation(6)
+    q1 = fgrasp.quality(c[:, perm], n[:, perm], mu, tangents=t[:, perm], center=z, **kw)
+    R = Rotation.random(random_state=3).as_matrix()
+    s = rng.normal(size=3)
+    q2 = fgrasp.quality(c @ R.T + s, n @ R.T, mu, tangents=t @ R.T, center=z @ R.T + s, **kw)
+    tol = np.array([_band(replace(x, edges=edges), mu) for x in cases])
+    assert np.all(np.abs(q1 - q0) <= tol), np.abs(q1 - q0).max()
+    assert np.all(np.abs(q2 - q0) <= tol), np.abs(q2 - q0).max()

@@ -8,7 +8,8 @@ namespace fgrasp {
 /// What the hull computation met.
 enum class HullStatus {
   Full,     ///< a full-dimensional hull from qhull's fast options ("Q0")
-  Retried,  ///< qhull's fast options hit a precision error; merged options ("qhull", "C-0") worked
+  Retried,  ///< qhull's fast options hit a precision error; merged options ("qhull", "C-0",
+            ///< "Q12"), on the wrenches or on their whitened image, worked
   Flat,     ///< the wrench set spans less than R^6 at the rank band (tolerance.hpp): no interior
   Failed,   ///< qhull failed with every option set: flat along its thinnest direction
 };
@@ -44,11 +45,12 @@ struct QualityResult {
 /// Q^ and Q of conv W by libqhull_r, one qhT per call, never writing to stdout or stderr: with
 /// conv W = {x : <x, v_j> <= lambda_j}, unit v_j, Q^ = min_j lambda_j (paper Sec. III-C) and
 /// Q = max(0, Q^) (Sec. II-A), under the tolerance policy of tolerance.hpp. qhull runs with "Q0";
-/// a precision error retries with its merged default options, then with "C-0"
-/// (HullStatus::Retried). Degenerate input, at the resolution of the rank band (tolerance.hpp):
+/// a precision error retries with its merged default options, then "C-0", then "Q12", and then
+/// all four on the whitened set (HullStatus::Retried; docs/algorithms/fast-quality.md). Degenerate
+/// input, at the resolution of the rank band (tolerance.hpp):
 /// a W spanning less than R^6 (one or two contacts, repeated contacts, all forces in a plane,
 /// cones narrower than the band) has Q = 0 and Q^ = -dist(0, aff W) (Flat); rows within the band
-/// of an earlier row count as that row; where qhull fails on a nearly flat set, its thinnest
+/// of each other count as their centroid; where qhull fails on a nearly flat set, its thinnest
 /// principal direction counts as the missing one (Failed). Throws only std::bad_alloc.
 QualityResult quality_qhull(const Wrenches& w);
 
