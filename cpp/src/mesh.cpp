@@ -18,6 +18,7 @@ namespace fgrasp {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr Index kRayAhead = 8;  // how many rays ahead a batch prefetches a ray's rows
 // A closed mesh whose volume is below this fraction of area x bounding-box diagonal encloses
 // nothing (two sheets back to back): its centre of mass is the area centroid.
 constexpr double kFlatVolumeRelTol = 1e-9;
@@ -327,11 +328,23 @@ RayHits Mesh::raycast(const Eigen::Ref<const Points3>& origins,
                       const Eigen::Ref<const Points3>& directions, int threads) const {
   const Index n = origins.rows();
   check_rows(directions.rows(), n, "directions", "origins");
-  for (Index i = 0; i < n; ++i) {
-    check_row(origins, i, "origins");
-    check_row(directions, i, "directions");
-    if (directions.row(i).squaredNorm() == 0)
-      throw std::invalid_argument("directions: row " + std::to_string(i) + " is zero");
+  [[maybe_unused]] const int t = thread_count(threads);
+  // The rows are checked in parallel (a serial pass cost 3 % of a batch); the first bad row is
+  // then checked again as before, which throws its message.
+  auto fine = [](const Eigen::Ref<const Points3>& a, Index i) {
+    for (int k = 0; k < 3; ++k)
+      if (!std::isfinite(a(i, k)) || std::abs(a(i, k)) > kMaxMagnitude) return false;
+    return true;
+  };
+  Index first_bad = n;
+#pragma omp parallel for schedule(static) reduction(min : first_bad) num_threads(t)
+  for (Index i = 0; i < n; ++i)
+    if (!fine(origins, i) || !fine(directions, i) || directions.row(i).squaredNorm() == 0)
+      first_bad = std::min(first_bad, i);
+  if (first_bad < n) {
+    check_row(origins, first_bad, "origins");
+    check_row(directions, first_bad, "directions");
+    throw std::invalid_argument("directions: row " + std::to_string(first_bad) + " is zero");
   }
   const Data& d = *data_;
   RayHits out;
@@ -340,9 +353,25 @@ RayHits Mesh::raycast(const Eigen::Ref<const Points3>& origins,
   out.faces.resize(n);
   out.barycentric.resize(n, 3);
   out.points.resize(n, 3);
-  [[maybe_unused]] const int t = thread_count(threads);
+  // Rays in Morton order of origin + direction (their point at t = 1: the target of a ray aimed
+  // at a point, the direction of a camera's unit rays): neighbouring rays one after the other
+  // walk the same nodes and triangles, in cache (bench/RESULTS.md, "Meshes").
+  const std::vector<std::uint32_t> order = detail::spatial_order(origins, directions);
 #pragma omp parallel for schedule(dynamic, 256) num_threads(t)
-  for (Index i = 0; i < n; ++i) {
+  for (Index k = 0; k < n; ++k) {
+    const Index i = order[k];
+#if defined(__GNUC__) || defined(__clang__)
+    // Out of input order, each ray's rows miss the cache: ask for them a few rays ahead.
+    if (k + kRayAhead < n) {
+      const Index j = order[k + kRayAhead];
+      __builtin_prefetch(origins.data() + j * origins.outerStride());
+      __builtin_prefetch(directions.data() + j * directions.outerStride());
+      __builtin_prefetch(&out.t[j], 1);
+      __builtin_prefetch(&out.faces[j], 1);
+      __builtin_prefetch(&out.barycentric(j, 0), 1);
+      __builtin_prefetch(&out.points(j, 0), 1);
+    }
+#endif
     const detail::Ray ray(origins.row(i).transpose(), directions.row(i).transpose());
     const detail::Bvh::Hit h = d.bvh.first_hit(ray);
     out.hit[i] = h.face >= 0;
@@ -350,7 +379,7 @@ RayHits Mesh::raycast(const Eigen::Ref<const Points3>& origins,
     out.faces[i] = h.face;
     if (h.face >= 0) {
       out.barycentric.row(i) = h.bary.transpose();
-      out.points.row(i) = d.at(h.face, h.bary).transpose();
+      out.points.row(i) = h.point.transpose();  // d.at(h.face, h.bary), from the tree's copy
     } else {
       out.barycentric.row(i).setConstant(kNaN);
       out.points.row(i).setConstant(kNaN);

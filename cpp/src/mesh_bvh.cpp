@@ -4,6 +4,10 @@
 #include <array>
 #include <cmath>
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 namespace fgrasp::detail {
 
 namespace {
@@ -13,6 +17,9 @@ constexpr int kBins = 16;
 // triangles, so no tree is deeper than this plus log2 of the face count (the stacks' bound).
 constexpr int kSahDepth = 40;
 constexpr int kStackSize = 128;
+// A four-wide node leaves up to three children waiting for every two levels of the binary tree
+// below it: 1.5 x the depth bound above, with room.
+constexpr int kRayStackSize = 192;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Slab distances are rounded; widening the far one by a few ulps keeps a ray that grazes a box
 // from missing the triangle on its face (Ize, "Robust BVH ray traversal", JCGT 2013).
@@ -23,6 +30,20 @@ struct Pending {
   std::uint32_t node;
   double key;
 };
+
+// A float at or below x, and one at or above it: boxes rounded outward still contain their
+// triangles, so the ray tree prunes nothing the double tree would keep. Coordinates beyond the
+// float range (a mesh may reach 1e50) become the largest float or infinity, never a cast out of
+// range (undefined behaviour).
+float round_down(double x) {
+  constexpr double kMax = std::numeric_limits<float>::max();
+  if (x > kMax) return std::numeric_limits<float>::max();
+  if (x < -kMax) return -std::numeric_limits<float>::infinity();
+  float f = static_cast<float>(x);
+  if (static_cast<double>(f) > x) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  return f;
+}
+float round_up(double x) { return -round_down(-x); }
 
 double half_area(const Eigen::Array3d& lo, const Eigen::Array3d& hi) {
   const Eigen::Array3d e = (hi - lo).max(0.0);
@@ -80,8 +101,10 @@ Ray::Ray(const Vec3& o, const Vec3& d) : origin(o), direction(d) {
   sz = 1.0 / d[kz];
 }
 
-bool intersect(const Ray& r, const Vec3& a, const Vec3& b, const Vec3& c, double t_max, double& t,
-               Vec3& bary) {
+namespace {
+// intersect, inlined into the traversal.
+inline bool watertight(const Ray& r, const Vec3& a, const Vec3& b, const Vec3& c, double t_max,
+                       double& t, Vec3& bary) {
   const Vec3 A = a - r.origin, B = b - r.origin, C = c - r.origin;
   const double ax = A[r.kx] - r.sx * A[r.kz], ay = A[r.ky] - r.sy * A[r.kz];
   const double bx = B[r.kx] - r.sx * B[r.kz], by = B[r.ky] - r.sy * B[r.kz];
@@ -99,6 +122,12 @@ bool intersect(const Ray& r, const Vec3& a, const Vec3& b, const Vec3& c, double
   t = tt / det;
   bary = {u / det + 0.0, v / det + 0.0, w / det + 0.0};  // + 0.0: no -0 from u = -0
   return true;
+}
+}  // namespace
+
+bool intersect(const Ray& ray, const Vec3& a, const Vec3& b, const Vec3& c, double t_max, double& t,
+               Vec3& bary) {
+  return watertight(ray, a, b, c, t_max, t, bary);
 }
 
 Bvh::Bvh(const Points3& vertices, const Triangles& faces) {
@@ -118,6 +147,10 @@ Bvh::Bvh(const Points3& vertices, const Triangles& faces) {
   triangles_.reserve(n);
   faces_.reserve(n);
   if (n) build(items, 0, n, 0);
+  if (n > kLeafSize) {
+    ray_nodes_.reserve(nodes_.size() / 2);
+    build_ray_node(0);
+  }
   for (FaceIndex f : faces_)
     triangles_.push_back({vertices.row(faces(f, 0)).transpose(),
                           vertices.row(faces(f, 1)).transpose(),
@@ -212,6 +245,49 @@ void Bvh::build(std::vector<Item>& items, std::uint32_t begin, std::uint32_t end
   build(items, mid, end, depth + 1);
 }
 
+std::uint32_t Bvh::build_ray_node(std::uint32_t node) {
+  const auto at = static_cast<std::uint32_t>(ray_nodes_.size());
+  ray_nodes_.emplace_back();
+  // The node's two children; an internal one, largest box first, gives way to its own two.
+  std::uint32_t child[kRayWidth] = {node + 1, nodes_[node].index};
+  int n = 2;
+  auto area = [&](std::uint32_t c) {
+    const Node& x = nodes_[c];
+    return half_area(Eigen::Array3d(x.lo[0], x.lo[1], x.lo[2]),
+                     Eigen::Array3d(x.hi[0], x.hi[1], x.hi[2]));
+  };
+  while (n < kRayWidth) {
+    int open = -1;
+    for (int j = 0; j < n; ++j)
+      if (!nodes_[child[j]].count && (open < 0 || area(child[j]) > area(child[open]))) open = j;
+    if (open < 0) break;
+    const std::uint32_t c = child[open];
+    for (int j = n; j > open + 1; --j) child[j] = child[j - 1];
+    child[open] = c + 1;
+    child[open + 1] = nodes_[c].index;
+    ++n;
+  }
+  for (int j = 0; j < kRayWidth; ++j) {
+    RayNode& r = ray_nodes_[at];
+    r.index[j] = r.count[j] = 0;
+    for (int k = 0; k < 3; ++k) {
+      r.bound[0][k][j] = std::numeric_limits<float>::infinity();
+      r.bound[1][k][j] = -std::numeric_limits<float>::infinity();
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    const Node& c = nodes_[child[j]];
+    for (int k = 0; k < 3; ++k) {
+      ray_nodes_[at].bound[0][k][j] = round_down(c.lo[k]);
+      ray_nodes_[at].bound[1][k][j] = round_up(c.hi[k]);
+    }
+    ray_nodes_[at].count[j] = c.count;
+    const std::uint32_t index = c.count ? c.index : build_ray_node(child[j]);
+    ray_nodes_[at].index[j] = index;  // after the call: it may move ray_nodes_
+  }
+  return at;
+}
+
 Bvh::Nearest Bvh::closest(const Vec3& p) const {
   Nearest best;
   if (nodes_.empty()) return best;
@@ -256,58 +332,155 @@ Bvh::Nearest Bvh::closest(const Vec3& p) const {
 Bvh::Hit Bvh::first_hit(const Ray& ray) const {
   Hit best;
   if (nodes_.empty()) return best;
-  // Entry distance of the ray into a box, or +inf if it misses it (or enters beyond t_max).
-  auto entry = [&](const Node& node, double t_max) {
-    double t0 = 0, t1 = t_max;
+  const double o[3] = {ray.origin[0], ray.origin[1], ray.origin[2]};
+  const double inv[3] = {ray.inverse[0], ray.inverse[1], ray.inverse[2]};
+  // The box a ray meets first along an axis is the low plane for a positive direction: picking
+  // the planes by sign once per ray leaves no swap in the slab test.
+  const int near[3] = {inv[0] < 0, inv[1] < 0, inv[2] < 0};
+#ifdef __SSE2__
+  const __m128d origin[3] = {_mm_set1_pd(o[0]), _mm_set1_pd(o[1]), _mm_set1_pd(o[2])};
+  const __m128d inverse[3] = {_mm_set1_pd(inv[0]), _mm_set1_pd(inv[1]), _mm_set1_pd(inv[2])};
+  const __m128d widen = _mm_set1_pd(kSlabWiden);
+#endif
+  // The root, in double: entry distance or a miss.
+  {
+    const Node& root = nodes_[0];
+    double t0 = 0, t1 = kInf;
     for (int k = 0; k < 3; ++k) {
-      double near = (node.lo[k] - ray.origin[k]) * ray.inverse[k];
-      double far = (node.hi[k] - ray.origin[k]) * ray.inverse[k];
-      if (near > far) std::swap(near, far);
+      const double a = ((near[k] ? root.hi[k] : root.lo[k]) - o[k]) * inv[k];
+      const double b = ((near[k] ? root.lo[k] : root.hi[k]) - o[k]) * inv[k];
       // NaN (origin on a slab plane of a zero direction component) leaves the bound unchanged.
-      t0 = near > t0 ? near : t0;
-      t1 = far * kSlabWiden < t1 ? far * kSlabWiden : t1;
+      t0 = a > t0 ? a : t0;
+      t1 = b * kSlabWiden < t1 ? b * kSlabWiden : t1;
     }
-    return t0 <= t1 ? t0 : kInf;
-  };
-  Pending stack[kStackSize];
-  int top = 0;
-  const double t_root = entry(nodes_[0], kInf);
-  if (t_root == kInf) return best;
-  stack[top++] = {0, t_root};
-  while (top > 0) {
-    const Pending next = stack[--top];
-    if (next.key > best.t) continue;
-    const Node& node = nodes_[next.node];
-    if (node.count) {
-      for (std::uint32_t i = node.index; i < node.index + node.count; ++i) {
-        const Triangle& tri = triangles_[i];
-        double t;
-        Vec3 bary;
-        if (intersect(ray, tri.a, tri.b, tri.c, best.t, t, bary) && t < best.t)
-          best = {faces_[i], t, bary};
-      }
-      continue;
-    }
-    const std::uint32_t left = next.node + 1, right = node.index;
-    const double tl = entry(nodes_[left], best.t), tr = entry(nodes_[right], best.t);
-    if (tl <= tr) {
-      if (tr != kInf) stack[top++] = {right, tr};
-      if (tl != kInf) stack[top++] = {left, tl};
-    } else {
-      if (tl != kInf) stack[top++] = {left, tl};
-      if (tr != kInf) stack[top++] = {right, tr};
-    }
+    if (!(t0 <= t1)) return best;
   }
-  return best;
+  std::uint32_t best_triangle = 0;
+  // The hit point from the corners still in cache, as Mesh's at(face, bary) forms it.
+  auto finish = [&]() {
+    if (best.face >= 0) {
+      const Triangle& tri = triangles_[best_triangle];
+      best.point = best.bary[0] * tri.a + best.bary[1] * tri.b + best.bary[2] * tri.c;
+    }
+    return best;
+  };
+  auto test_leaf = [&](std::uint32_t first, std::uint32_t count) {
+    for (std::uint32_t i = first; i < first + count; ++i) {
+      const Triangle& tri = triangles_[i];
+      double t;
+      Vec3 bary;
+      // Equal t: the lower face, as a loop over all faces in order would keep.
+      if (watertight(ray, tri.a, tri.b, tri.c, best.t, t, bary) &&
+          (t < best.t || (t == best.t && faces_[i] < best.face))) {
+        best.face = faces_[i];
+        best.t = t;
+        best.bary = bary;
+        best_triangle = i;
+      }
+    }
+  };
+  if (nodes_[0].count) {
+    test_leaf(nodes_[0].index, nodes_[0].count);
+    return finish();
+  }
+  struct Entry {
+    std::uint32_t index, count;  // a RayNode (count 0) or a leaf's triangles
+    double t;                    // where the ray enters its box
+  };
+  // The far child is read after the near one's subtree: asked for now, it is in cache by then.
+  auto prefetch = [&](std::uint32_t index, std::uint32_t count) {
+    const char* p = count ? reinterpret_cast<const char*>(&triangles_[index])
+                          : reinterpret_cast<const char*>(&ray_nodes_[index]);
+    const std::size_t bytes = count ? count * sizeof(Triangle) : sizeof(RayNode);
+#if defined(__GNUC__) || defined(__clang__)
+    for (std::size_t b = 0; b < bytes; b += 64) __builtin_prefetch(p + b);
+#else
+    static_cast<void>(p);
+    static_cast<void>(bytes);
+#endif
+  };
+  Entry stack[kRayStackSize];
+  int top = 0;
+  Entry e{0, 0, 0};
+  for (;;) {
+    if (e.count) {
+      test_leaf(e.index, e.count);
+    } else {
+      const RayNode& node = ray_nodes_[e.index];
+      double entry[kRayWidth];
+      int mask = 0;
+#ifdef __SSE2__
+      // Two children at a time, in double: the same operations as the scalar loop below
+      // (max_pd(a, t0) is a > t0 ? a : t0, so a NaN leaves the bound, as there).
+      for (int h = 0; h < kRayWidth; h += 2) {
+        __m128d t0 = _mm_setzero_pd(), t1 = _mm_set1_pd(best.t);
+        for (int k = 0; k < 3; ++k) {
+          const __m128d lo = _mm_cvtps_pd(_mm_castsi128_ps(
+              _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&node.bound[near[k]][k][h]))));
+          const __m128d hi = _mm_cvtps_pd(_mm_castsi128_ps(
+              _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&node.bound[1 - near[k]][k][h]))));
+          const __m128d a = _mm_mul_pd(_mm_sub_pd(lo, origin[k]), inverse[k]);
+          const __m128d b = _mm_mul_pd(_mm_mul_pd(_mm_sub_pd(hi, origin[k]), inverse[k]), widen);
+          t0 = _mm_max_pd(a, t0);
+          t1 = _mm_min_pd(b, t1);
+        }
+        mask |= _mm_movemask_pd(_mm_cmple_pd(t0, t1)) << h;
+        _mm_storeu_pd(entry + h, t0);
+      }
+#else
+      for (int j = 0; j < kRayWidth; ++j) {
+        double t0 = 0, t1 = best.t;
+        for (int k = 0; k < 3; ++k) {
+          const double a = (static_cast<double>(node.bound[near[k]][k][j]) - o[k]) * inv[k];
+          const double b =
+              (static_cast<double>(node.bound[1 - near[k]][k][j]) - o[k]) * inv[k] * kSlabWiden;
+          t0 = a > t0 ? a : t0;
+          t1 = b < t1 ? b : t1;
+        }
+        entry[j] = t0;
+        mask |= (t0 <= t1) << j;
+      }
+#endif
+      if (mask) {
+        // The children the ray enters, nearest entry first; the others wait on the stack,
+        // farthest deepest, and are dropped if a hit comes before them.
+        int hit[kRayWidth], m = 0;
+        for (int j = 0; j < kRayWidth; ++j) {
+          if (!(mask >> j & 1)) continue;
+          int at = m++;
+          for (; at > 0 && entry[j] < entry[hit[at - 1]]; --at) hit[at] = hit[at - 1];
+          hit[at] = j;
+        }
+        for (int q = m - 1; q > 0; --q) {
+          const int j = hit[q];
+          prefetch(node.index[j], node.count[j]);
+          stack[top++] = {node.index[j], node.count[j], entry[j]};
+        }
+        e = {node.index[hit[0]], node.count[hit[0]], entry[hit[0]]};
+        continue;
+      }
+    }
+    do {
+      if (top == 0) return finish();
+      e = stack[--top];
+    } while (e.t > best.t);
+  }
 }
 
-std::vector<std::uint32_t> spatial_order(const Eigen::Ref<const Points3>& points) {
-  const Index n = points.rows();
+namespace {
+// The Morton order of point(i), i < n.
+template <class Point>
+std::vector<std::uint32_t> morton_order(Index n, const Point& point) {
   std::vector<std::uint32_t> order(n);
   for (Index i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
   if (n < 2) return order;
-  const Eigen::Array3d lo = points.colwise().minCoeff().transpose().array();
-  const Eigen::Array3d extent = points.colwise().maxCoeff().transpose().array() - lo;
+  Eigen::Array3d lo = point(0), hi = lo;
+  for (Index i = 1; i < n; ++i) {
+    const Eigen::Array3d p = point(i);
+    lo = lo.min(p);
+    hi = hi.max(p);
+  }
+  const Eigen::Array3d extent = hi - lo;
   const Eigen::Array3d scale = (extent > 0).select(1023.0 / extent, 0.0);
   // 10 bits per axis, interleaved: a 30-bit Morton code.
   auto spread = [](std::uint32_t x) {
@@ -318,7 +491,7 @@ std::vector<std::uint32_t> spatial_order(const Eigen::Ref<const Points3>& points
   };
   std::vector<std::uint32_t> key(n), other(n);
   for (Index i = 0; i < n; ++i) {
-    const Eigen::Array3d u = ((points.row(i).transpose().array() - lo) * scale).min(1023.0);
+    const Eigen::Array3d u = ((point(i) - lo) * scale).min(1023.0);
     key[i] = spread(static_cast<std::uint32_t>(u[0])) |
              (spread(static_cast<std::uint32_t>(u[1])) << 1) |
              (spread(static_cast<std::uint32_t>(u[2])) << 2);
@@ -332,6 +505,19 @@ std::vector<std::uint32_t> spatial_order(const Eigen::Ref<const Points3>& points
     order.swap(other);
   }
   return order;
+}
+}  // namespace
+
+std::vector<std::uint32_t> spatial_order(const Eigen::Ref<const Points3>& points) {
+  return morton_order(points.rows(),
+                      [&](Index i) { return Eigen::Array3d(points.row(i).transpose().array()); });
+}
+
+std::vector<std::uint32_t> spatial_order(const Eigen::Ref<const Points3>& a,
+                                         const Eigen::Ref<const Points3>& b) {
+  return morton_order(a.rows(), [&](Index i) {
+    return Eigen::Array3d(a.row(i).transpose().array() + b.row(i).transpose().array());
+  });
 }
 
 }  // namespace fgrasp::detail

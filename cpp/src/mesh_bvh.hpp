@@ -34,6 +34,9 @@ bool intersect(const Ray& ray, const Vec3& a, const Vec3& b, const Vec3& c, doub
 /// The indices of the points in Morton (Z-curve) order of their positions: queries taken in
 /// this order reuse the tree's nodes in cache. A stable order, so the same for any thread count.
 std::vector<std::uint32_t> spatial_order(const Eigen::Ref<const Points3>& points);
+/// The same for the points a + b (row by row), without forming them.
+std::vector<std::uint32_t> spatial_order(const Eigen::Ref<const Points3>& a,
+                                         const Eigen::Ref<const Points3>& b);
 
 /// A box in any orientation: centre + sum_j x_j axes.col(j) with |x_j| <= half[j]; the axes are
 /// orthonormal.
@@ -67,6 +70,7 @@ class Bvh {
     FaceIndex face = -1;
     double t = std::numeric_limits<double>::infinity();
     Vec3 bary;
+    Vec3 point;  ///< bary[0] a + bary[1] b + bary[2] c of the face's corners
   };
   /// The first hit along the ray (smallest t >= 0); face -1 if it misses.
   Hit first_hit(const Ray& ray) const;
@@ -86,12 +90,27 @@ class Bvh {
     std::uint32_t index;  ///< leaf: first triangle; internal: the right child (left is next)
     std::uint32_t count;  ///< leaf: number of triangles; internal: 0
   };
+  /// Rays walk a four-wide tree: each binary node with its children and grandchildren in one
+  /// node, so half the levels, half the dependent cache misses on the way down.
+  static constexpr int kRayWidth = 4;
+  /// A node as rays see it: its (up to) four children's boxes in two cache lines, floats
+  /// rounded outward (each box contains the double box it stands for), laid out
+  /// [lo/hi][axis][child] so a ray's near and far planes of all children lie side by side.
+  /// An unused slot has an empty box (lo +inf, hi -inf), which every ray misses.
+  struct alignas(64) RayNode {
+    float bound[2][3][kRayWidth];
+    std::uint32_t index[kRayWidth];  ///< internal child: its RayNode; leaf: its first triangle
+    std::uint32_t count[kRayWidth];  ///< leaf child: number of triangles; internal child: 0
+  };
   struct Triangle {
     Vec3 a, b, c;
   };
   struct Item;  // a triangle's box and centroid while building
   void build(std::vector<Item>& items, std::uint32_t begin, std::uint32_t end, int depth);
+  std::uint32_t build_ray_node(std::uint32_t node);
   std::vector<Node> nodes_;
+  std::vector<RayNode>
+      ray_nodes_;  ///< the internal nodes of nodes_, in the same (depth-first) order
   std::vector<Triangle> triangles_;  ///< in leaf order
   std::vector<FaceIndex> faces_;     ///< the mesh face of each of triangles_
   static constexpr int kDescendStack = 128;

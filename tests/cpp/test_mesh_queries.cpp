@@ -6,6 +6,7 @@
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <random>
 
@@ -37,7 +38,13 @@ std::vector<Mesh> meshes() {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> scale(0.8, 1.2);
   for (Index i = 0; i < s.vertices.rows(); ++i) s.vertices.row(i) *= scale(rng);
-  return {mesh_of(s), mesh_of(test::box({2, 1, 1}, 3, Vec3(-1, -0.5, -0.5), 3))};
+  // And two small ones: a tetrahedron (the tree is one leaf) and a cube of 12 triangles (a
+  // four-wide ray node whose children are partly leaves, partly nodes, slots left empty).
+  const test::Shape tetra =
+      test::shape_of({Vec3(-1, -1, -1), Vec3(1.5, -1, -1), Vec3(-1, 1.5, -1), Vec3(-1, -1, 1.5)},
+                     {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}});
+  return {mesh_of(s), mesh_of(test::box({2, 1, 1}, 3, Vec3(-1, -0.5, -0.5), 3)), mesh_of(tetra),
+          mesh_of(test::box({2, 2, 2}, 1, Vec3(-1, -1, -1)))};
 }
 
 // Query points from just off the surface to far outside, and inside.
@@ -114,14 +121,19 @@ TEST_CASE("ray hits match brute force over every triangle and CGAL's first inter
     for (Index i = 0; i < n; ++i) {
       const detail::Ray ray(origins.row(i).transpose(), directions.row(i).transpose());
       double best = std::numeric_limits<double>::infinity();
+      FaceIndex face = -1;  // of equal t, the lowest face
       for (Index f = 0; f < m.faces().rows(); ++f) {
         double t;
         Vec3 b;
-        if (detail::intersect(ray, corner(m, f, 0), corner(m, f, 1), corner(m, f, 2), best, t, b))
-          best = std::min(best, t);
+        if (detail::intersect(ray, corner(m, f, 0), corner(m, f, 1), corner(m, f, 2), best, t, b) &&
+            t < best) {
+          best = t;
+          face = static_cast<FaceIndex>(f);
+        }
       }
       REQUIRE(h.hit[i] == std::isfinite(best));
       REQUIRE(h.t[i] == best);
+      REQUIRE(h.faces[i] == face);
       const auto cgal = tree.first_intersection(
           K::Ray_3(point(origins.row(i).transpose()), point(targets.row(i).transpose())));
       REQUIRE(h.hit[i] == bool(cgal));
@@ -187,15 +199,20 @@ TEST_CASE("axis rays on the tree's box planes hit what brute force hits, for +0 
     for (Index i = 0; i < origins.rows(); ++i) {
       const detail::Ray ray(origins.row(i).transpose(), directions.row(i).transpose());
       double best = std::numeric_limits<double>::infinity();
+      FaceIndex face = -1;  // of equal t, the lowest face
       for (Index f = 0; f < m.faces().rows(); ++f) {
         double t;
         Vec3 b;
-        if (detail::intersect(ray, corner(m, f, 0), corner(m, f, 1), corner(m, f, 2), best, t, b))
-          best = std::min(best, t);
+        if (detail::intersect(ray, corner(m, f, 0), corner(m, f, 1), corner(m, f, 2), best, t, b) &&
+            t < best) {
+          best = t;
+          face = static_cast<FaceIndex>(f);
+        }
       }
       INFO("ray " << i << " from " << origins.row(i) << " along " << directions.row(i));
       REQUIRE(h.hit[i] == std::isfinite(best));
       if (h.hit[i]) REQUIRE(h.t[i] == best);
+      REQUIRE(h.faces[i] == face);
       hits += h.hit[i];
     }
     REQUIRE(hits > origins.rows() / 2);
@@ -222,6 +239,69 @@ TEST_CASE("closest, raycast, walk and sample are bit-identical on 1 and 2 thread
   REQUIRE(w1.points == w2.points);
   REQUIRE(w1.directions == w2.directions);
   REQUIRE(w1.walked == w2.walked);
+}
+
+TEST_CASE("rays on a mesh beyond the float range hit what brute force hits") {
+  // The ray tree's boxes are floats: coordinates of 1e45 (past 3.4e38) must round outward to
+  // the largest float or infinity and still let every hit through.
+  for (double scale : {1e45, 1e-40}) {
+    test::Shape s = test::icosphere(2);
+    s.vertices *= scale;
+    const Mesh m = mesh_of(s);
+    const Index n = 2000;
+    const Points3 origins = scale * queries(n, 12), directions = scale * queries(n, 13) - origins;
+    const RayHits h = m.raycast(origins, directions, 2);
+    Index hits = 0;
+    for (Index i = 0; i < n; ++i) {
+      const detail::Ray ray(origins.row(i).transpose(), directions.row(i).transpose());
+      double best = std::numeric_limits<double>::infinity();
+      for (Index f = 0; f < m.faces().rows(); ++f) {
+        double t;
+        Vec3 b;
+        if (detail::intersect(ray, corner(m, f, 0), corner(m, f, 1), corner(m, f, 2), best, t, b))
+          best = std::min(best, t);
+      }
+      REQUIRE(h.hit[i] == std::isfinite(best));
+      if (h.hit[i]) REQUIRE(h.t[i] == best);
+      hits += h.hit[i];
+    }
+    REQUIRE(hits > n / 4);
+  }
+}
+
+TEST_CASE("the Morton order of a + b is that of the formed sums, a permutation") {
+  const Points3 a = queries(3000, 6), b = queries(3000, 7);
+  const std::vector<std::uint32_t> sum = detail::spatial_order(a, b);
+  REQUIRE(sum == detail::spatial_order(Points3(a + b)));
+  std::vector<std::uint32_t> sorted = sum;
+  std::sort(sorted.begin(), sorted.end());
+  for (std::uint32_t i = 0; i < sorted.size(); ++i) REQUIRE(sorted[i] == i);
+  // Neighbours in the order are near: the mean step is well below that of the input order.
+  auto mean_step = [&](const std::vector<std::uint32_t>& order) {
+    double total = 0;
+    for (size_t k = 1; k < order.size(); ++k)
+      total +=
+          (a.row(order[k]) + b.row(order[k]) - a.row(order[k - 1]) - b.row(order[k - 1])).norm();
+    return total / double(order.size() - 1);
+  };
+  std::vector<std::uint32_t> identity(sum.size());
+  for (std::uint32_t i = 0; i < identity.size(); ++i) identity[i] = i;
+  REQUIRE(mean_step(sum) < 0.25 * mean_step(identity));
+}
+
+TEST_CASE("a ray's hit point is its face's corners weighted by its barycentric coordinates") {
+  for (const Mesh& m : meshes()) {
+    const Points3 origins = queries(2000, 10), directions = queries(2000, 11) - origins;
+    const RayHits h = m.raycast(origins, directions, 2);
+    for (Index i = 0; i < origins.rows(); ++i) {
+      if (!h.hit[i]) continue;
+      const Vec3 b = h.barycentric.row(i).transpose();
+      const Index f = h.faces[i];
+      const Vec3 at = b[0] * corner(m, f, 0) + b[1] * corner(m, f, 1) + b[2] * corner(m, f, 2);
+      // Equal to the bit where no multiply-add is fused (x86-64); a few ulps anywhere.
+      REQUIRE((h.points.row(i).transpose() - at).norm() <= 1e-15 * (1 + at.norm()));
+    }
+  }
 }
 
 TEST_CASE("batch queries validate their arguments, naming them") {

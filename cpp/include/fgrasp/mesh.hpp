@@ -127,7 +127,7 @@ class Mesh {
   ClosestPoints closest(const Eigen::Ref<const Points3>& points, int threads = 0) const;
 
   /// The first surface hit along each ray origin + t * direction, t >= 0, from either side of a
-  /// face (a ray starting on the surface hits it at t = 0).
+  /// face (a ray starting on the surface hits it at t = 0; of hits at equal t, the lowest face).
   /// @throws std::invalid_argument naming "origins" or "directions" (zero, non-finite, too large,
   ///         or a count that differs).
   RayHits raycast(const Eigen::Ref<const Points3>& origins,
