@@ -1,4 +1,9 @@
-"""The `fgrasp` command line."""
+"""The `fgrasp` command line.
+
+Each subcommand imports what it needs when it runs: `fgrasp score` never loads the experiments
+of `fgrasp reproduce` (and their plotting and statistics modules), so its start-up costs only
+the import of `fgrasp` itself.
+"""
 
 from __future__ import annotations
 
@@ -6,8 +11,6 @@ import argparse
 import json
 import sys
 import warnings
-
-from fgrasp.experiments import EXPERIMENTS
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -32,9 +35,7 @@ def main(argv: list[str] | None = None) -> int:
         "--only",
         nargs="+",
         metavar="NAME",
-        choices=[e.name for e in EXPERIMENTS],
-        help="run only these experiments (and what they need): "
-        + ", ".join(e.name for e in EXPERIMENTS),
+        help="run only these experiments (and what they need); `fgrasp experiments` lists them",
     )
     rep.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
     rep.add_argument(
@@ -55,6 +56,8 @@ def main(argv: list[str] | None = None) -> int:
         return _score(args)
 
     if args.command == "experiments":
+        from fgrasp.experiments import EXPERIMENTS
+
         for e in EXPERIMENTS:
             print(f"{e.name:24s} {e.title}")
         return 0

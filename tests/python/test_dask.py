@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import fgrasp
+from fgrasp.scoring.inputs import csv_columns
 
 da = pytest.importorskip("dask.array")
 distributed = pytest.importorskip("distributed")
@@ -68,6 +69,16 @@ def test_local_cluster_writes_the_bytes_of_a_local_run(tmp_path, grasps, client)
     fgrasp.score(path, tmp_path / "local.parquet", threads=2, **kw)
     fgrasp.score(path, tmp_path / "dask.parquet", scheduler=client, **kw)
     assert (tmp_path / "dask.parquet").read_bytes() == (tmp_path / "local.parquet").read_bytes()
+    # the streamed readers feed the cluster the same rows: a compressed .npz and a .csv
+    c, n = grasps
+    np.savez_compressed(tmp_path / "gz.npz", contacts=c, normals=n)
+    header = ",".join(csv_columns("contacts", c.shape[1]))
+    table = np.stack([c, n], axis=2).reshape(len(c), -1)
+    np.savetxt(tmp_path / "g.csv", table, delimiter=",", fmt="%.17g", header=header, comments="")
+    for name in ("gz.npz", "g.csv"):
+        out = tmp_path / f"dask-{name}.parquet"
+        fgrasp.score(tmp_path / name, out, scheduler=client, **kw)
+        assert out.read_bytes() == (tmp_path / "local.parquet").read_bytes(), name
 
 
 def test_a_mesh_goes_to_the_workers(tmp_path, client):

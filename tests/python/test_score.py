@@ -1,5 +1,6 @@
 """`fgrasp score`: every input format, every output format, resume after SIGKILL, bad input."""
 
+import io
 import json
 import os
 import signal
@@ -14,7 +15,7 @@ from scipy import stats
 
 import fgrasp
 import fgrasp.surfaces
-from fgrasp.scoring.inputs import csv_columns
+from fgrasp.scoring.inputs import CSV_EVERY, csv_columns, open_source
 from fgrasp.scoring.outputs import read_output
 
 MUS = (0.4, 0.8)
@@ -64,6 +65,15 @@ def _write_inputs(tmp_path, c, n):
         header=",".join(csv_columns("contacts", c.shape[1])),
         comments="",
     )
+    files["npz_compressed"] = tmp_path / "gz.npz"
+    np.savez_compressed(files["npz_compressed"], contacts=c, normals=n)
+    files["npz_fortran"] = tmp_path / "f.npz"  # Fortran order: read whole, not by offset
+    np.savez(files["npz_fortran"], contacts=np.asfortranarray(c), normals=n)
+    # blank lines, comments and CRLF line ends, which np.loadtxt skips or accepts
+    lines = files["csv"].read_text().splitlines()
+    lines[3:3] = ["", "# a comment"]
+    files["csv_crlf"] = tmp_path / "crlf.csv"
+    files["csv_crlf"].write_bytes(("\r\n".join(lines) + "\r\n\r\n").encode())
     files["json"] = tmp_path / "g.json"
     files["json"].write_text(json.dumps({"contacts": c.tolist(), "normals": n.tolist()}))
     return files
@@ -76,6 +86,88 @@ def test_each_input_format_gives_the_reference_columns(tmp_path, grasps):
         result = fgrasp.score(path, mu=MUS, friction=LAW, chunk=30, progress=False)
         assert result.count == len(c), kind
         _check(result.columns, reference)
+
+
+def _whole(path: Path) -> dict[str, np.ndarray]:
+    """The reference: the file parsed whole, as the readers did before they streamed."""
+    if path.suffix == ".npz":
+        with np.load(path) as z:
+            return {"contacts": z["contacts"], "normals": z["normals"]}
+    if path.suffix == ".csv":
+        t = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        t = t.reshape(len(t), -1, 2, 3)
+        return {"contacts": t[:, :, 0], "normals": t[:, :, 1]}
+    data = json.loads(path.read_text())
+    return {k: np.asarray(data[k], dtype=float) for k in ("contacts", "normals")}
+
+
+def test_streamed_readers_read_any_row_range_as_the_whole_file_does(tmp_path):
+    rng = np.random.default_rng(5)
+    count = 2 * CSV_EVERY + 700  # the CSV index holds 3 offsets; ranges cross them
+    c, n = rng.normal(size=(count, 4, 3)), rng.normal(size=(count, 4, 3))
+    ranges = [(0, 1), (0, count), (1000, 2100), (CSV_EVERY - 1, CSV_EVERY + 1), (count - 1, count)]
+    ranges += [(1500, 1600), (10, 20), (2 * CSV_EVERY, 2 * CSV_EVERY + 5)]  # backwards too
+    for name, path in _write_inputs(tmp_path, c, n).items():
+        if name == "npy":
+            continue
+        whole = _whole(path)
+        np.testing.assert_array_equal(whole["contacts"], c)
+        source = open_source(path)
+        try:
+            assert source.count == count and source.kind == "contacts", name
+            for start, stop in ranges:
+                got = source.read(start, stop)
+                for key in ("contacts", "normals"):
+                    np.testing.assert_array_equal(
+                        got[key], whole[key][start:stop], err_msg=f"{name} {key} {start}:{stop}"
+                    )
+        finally:
+            source.close()
+
+
+def test_tangents_and_centres_stream_with_their_grasps(tmp_path, grasps):
+    c, n = grasps
+    t = np.cross(n, [0.3, 0.5, 0.8])
+    t /= np.linalg.norm(t, axis=2, keepdims=True)
+    z = np.random.default_rng(2).normal(scale=0.05, size=(len(c), 3))
+    np.savez_compressed(tmp_path / "per_grasp.npz", contacts=c, normals=n, tangents=t, center=z)
+    got = fgrasp.score(tmp_path / "per_grasp.npz", mu=MUS, friction=LAW, chunk=7, progress=False)
+    _check(got.columns, _reference(c, n, center=z, tangents=t))
+    shared = {"contacts": c.tolist(), "normals": n.tolist(), "center": [0.1, 0.0, -0.1]}
+    (tmp_path / "shared.json").write_text(json.dumps(shared))
+    got = fgrasp.score(tmp_path / "shared.json", mu=MUS, friction=LAW, chunk=7, progress=False)
+    _check(got.columns, _reference(c, n, center=np.array([0.1, 0.0, -0.1])))
+
+
+def test_streamed_readers_hold_one_chunk_not_the_file(tmp_path):
+    """Opening a large file and reading a chunk from its middle allocates a small fraction of
+    what the file's arrays take (tracemalloc sees numpy's and Python's allocations)."""
+    import tracemalloc
+
+    rng = np.random.default_rng(6)
+    count = 150_000
+    c, n = rng.normal(size=(count, 3, 3)), rng.normal(size=(count, 3, 3))
+    arrays = c.nbytes + n.nbytes  # 21.6 MB
+    np.savez(tmp_path / "g.npz", contacts=c, normals=n)
+    np.savez_compressed(tmp_path / "gz.npz", contacts=c, normals=n)
+    table = np.stack([c, n], axis=2).reshape(count, -1)
+    header = ",".join(csv_columns("contacts", 3))
+    np.savetxt(tmp_path / "g.csv", table, delimiter=",", fmt="%.6g", header=header, comments="")
+    del c, n, table
+    for name in ("g.npz", "gz.npz", "g.csv"):
+        tracemalloc.start()
+        try:
+            source = open_source(tmp_path / name)
+            rows = source.read(100_000, 115_000)  # 2 MB of values, 3 MB of CSV text
+            source.close()
+            peak = tracemalloc.get_traced_memory()[1]
+        finally:
+            tracemalloc.stop()
+        assert source.count == count and rows["contacts"].shape == (15_000, 3, 3)
+        assert (tmp_path / name).stat().st_size > arrays / 2
+        # the chunk's values, read and converted, and a few 1 MiB blocks of file or text
+        chunk = 2 * rows["contacts"].nbytes
+        assert peak < 2 * chunk + 4e6 < arrays / 2.5, (name, peak)
 
 
 @pytest.mark.parametrize("suffix", [".parquet", ".csv", ".npz"])
@@ -221,6 +313,12 @@ def test_other_options_discard_old_parts(tmp_path, grasps):
     )
 
 
+def _npz_bytes(**arrays) -> bytes:
+    buffer = io.BytesIO()
+    np.savez(buffer, **arrays)
+    return buffer.getvalue()
+
+
 def _bad_inputs(tmp_path, cube):
     c, n = fgrasp.sample_generic(5, seed=0)
     cases = []
@@ -254,7 +352,27 @@ def _bad_inputs(tmp_path, cube):
     add(
         "text.csv",
         lambda p: p.write_text(header + "\n" + ",".join(["1"] * 17 + ["x"]) + "\n"),
-        "expected numbers in columns",
+        "column 'normal2_z': expected a number, row 1 has 'x'",
+    )
+    add(
+        "short.csv",
+        lambda p: p.write_text(header + "\n" + ",".join(["1"] * 18) + "\n1,2\n"),
+        "row 2: expected 18 columns, got 2",
+    )
+    add(
+        "nan_z.npz",
+        lambda p: np.savez_compressed(p, contacts=c, normals=np.where(c > 9, 0, np.inf)),
+        "normals: expected finite values, row 0 has NaN or inf",
+    )
+    add(
+        "text.npz",
+        lambda p: np.savez(p, contacts=c.astype(str), normals=n),
+        "contacts: expected real numbers, got dtype <U",
+    )
+    add(
+        "cut.npz",
+        lambda p: p.write_bytes(_npz_bytes(contacts=c, normals=n)[:-300]),
+        "expected an .npz archive of arrays",
     )
     add(
         "nan.csv",
@@ -317,6 +435,25 @@ def test_malformed_inputs_each_get_their_error(tmp_path, cube_mesh_file):
         fgrasp.score(tmp_path / "absent.npz", progress=False)
     with pytest.raises(ValueError, match="out: expected a .parquet, .csv or .npz file"):
         fgrasp.score(cases[-1][0], tmp_path / "o.xlsx", progress=False)
+
+
+def test_a_bad_value_deep_in_a_streamed_file_is_named_by_its_row_in_the_file(tmp_path):
+    rng = np.random.default_rng(9)
+    c, n = rng.normal(size=(6000, 3, 3)), rng.normal(size=(6000, 3, 3))
+    files = _write_inputs(tmp_path, c, n)  # the CSV is 2.1 MB: a chunk spans 1 MiB blocks
+    lines = files["csv"].read_text().splitlines(keepends=True)
+    bad = lines[5001].split(",")  # the data row 5001 (the header is row 0)
+    bad[4] = "1.0.0"
+    lines[5001] = ",".join(bad)
+    files["csv"].write_text("".join(lines))
+    for chunk in (10_000, 700):
+        with pytest.raises(ValueError, match="column 'normal0_y': expected a number, row 5001"):
+            fgrasp.score(files["csv"], columns=["valid"], chunk=chunk, progress=False)
+    n[4321, 2, 1] = np.inf
+    np.savez_compressed(tmp_path / "inf.npz", contacts=c, normals=n)
+    for chunk in (10_000, 700):
+        with pytest.raises(ValueError, match="inf.npz: normals: expected finite values, row 4321"):
+            fgrasp.score(tmp_path / "inf.npz", columns=["valid"], chunk=chunk, progress=False)
 
 
 def test_the_cli_reports_bad_input_in_one_line(tmp_path):
@@ -396,15 +533,7 @@ def test_gripper_poses_and_graspnet_arrays(tmp_path):
     (tmp_path / "meshes" / "half.off").write_text(
         "OFF\n8 12 0\n" + half + "".join(f"3 {a} {b} {c}\n" for a, b, c in f)
     )
-    with h5py.File(tmp_path / "object.h5", "w") as h:
-        h["grasps/transforms"] = poses
-        h["grasps/qualities/flex/object_in_gripper"] = np.ones(6, dtype=np.int64)
-        h["object/file"] = "meshes/half.off"
-        h["object/scale"] = 2.0
-        h["object/friction"] = 1.0
-        h["object/mass"] = 0.1
-        h["object/com"] = np.full(3, 0.02)
-        h["gripper/type"] = "panda"
+    _write_acronym(tmp_path, h5py, poses, "meshes/half.off", 2.0)
     from_h5 = fgrasp.score(
         tmp_path / "object.h5", mesh_root=tmp_path, mu=MUS, columns=["q", "valid"], progress=False
     ).columns
@@ -483,3 +612,96 @@ def test_the_cli_scores_gripper_poses_on_a_mesh_with_soft_contacts(tmp_path, cap
     capsys.readouterr()
     assert main(list(map(str, ["score", tmp_path / "poses.npy", *common, *soft_args[:2]]))) == 2
     assert "fgrasp score: error: torsion" in capsys.readouterr().err
+
+
+def test_the_score_command_loads_neither_the_experiments_nor_matplotlib(tmp_path, grasps):
+    c, n = grasps
+    np.savez(tmp_path / "g.npz", contacts=c, normals=n)
+    code = (
+        "import sys\n"
+        "from fgrasp.cli import main\n"
+        "try:\n"
+        "    main(['score', '--help'])\n"
+        "except SystemExit as e:\n"
+        "    assert e.code == 0\n"
+        "args = ['score', sys.argv[1], '--no-progress', '--friction', 'norm(0.5, 0.1)']\n"
+        "assert main(args) == 0\n"
+        "heavy = ('fgrasp.experiments', 'fgrasp.reproduce', 'fgrasp.plotting', 'matplotlib')\n"
+        "print('LOADED', [m for m in heavy if m in sys.modules])\n"
+    )
+    env = dict(os.environ, PYTHONPATH=str(Path(fgrasp.__file__).parent.parent))
+    done = subprocess.run(
+        [sys.executable, "-c", code, str(tmp_path / "g.npz")],
+        capture_output=True,
+        text=True,
+        env=env,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "usage: fgrasp score" in done.stdout and "p_force_closure" in done.stdout
+    assert done.stdout.splitlines()[-1] == "LOADED []"
+
+
+def _write_acronym(tmp_path, h5py, poses, mesh: str, scale: float):
+    """An ACRONYM .h5 at tmp_path/object.h5: ``poses`` of the panda on ``mesh`` (relative to
+    tmp_path) at ``scale``, all labelled successful."""
+    with h5py.File(tmp_path / "object.h5", "w") as h:
+        h["grasps/transforms"] = poses
+        h["grasps/qualities/flex/object_in_gripper"] = np.ones(len(poses), dtype=np.int64)
+        h["object/file"] = mesh
+        h["object/scale"] = scale
+        h["object/friction"] = 1.0
+        h["object/mass"] = 0.1
+        h["object/com"] = np.full(3, 0.02)
+        h["gripper/type"] = "panda"
+    return tmp_path / "object.h5"
+
+
+def _acronym_file(tmp_path, h5py):
+    """An ACRONYM .h5 naming meshes/cube.off (scale 1), four panda poses around its middle."""
+    poses = np.tile(np.eye(4), (4, 1, 1))
+    poses[:, :3, 3] = [0.02, 0.02, 0.02 - 0.089]
+    poses[:, 1, 3] += np.linspace(-0.01, 0.01, 4)
+    return _write_acronym(tmp_path, h5py, poses, "meshes/cube.off", 1.0)
+
+
+def _cube_under(root: Path, size: float) -> Path:
+    f = [[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+         [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]  # fmt: skip
+    v = [[x, y, z] for x in (0, size) for y in (0, size) for z in (0, size)]
+    (root / "meshes").mkdir(parents=True)
+    (root / "meshes" / "cube.off").write_text(
+        "OFF\n8 12 0\n"
+        + "".join(f"{a:.17g} {b:.17g} {c:.17g}\n" for a, b, c in v)
+        + "".join(f"3 {a} {b} {c}\n" for a, b, c in f)
+    )
+    return root
+
+
+def test_another_mesh_root_discards_the_parts_of_an_acronym_run(tmp_path, monkeypatch):
+    import fgrasp.scoring.pipeline as pipeline
+
+    h5 = _acronym_file(tmp_path, pytest.importorskip("h5py"))
+    first, second = _cube_under(tmp_path / "a", 0.04), _cube_under(tmp_path / "b", 0.036)
+    kw = dict(columns=["q", "valid"], mu=MUS, chunk=2, progress=False, **SOFT)
+    want = {r: fgrasp.score(h5, mesh_root=r, **kw).columns for r in (first, second)}
+    assert want[first]["valid"].all() and want[second]["valid"].all()
+    assert not np.array_equal(want[first]["q_mu0.8"], want[second]["q_mu0.8"])
+
+    class Killed(Exception):
+        pass
+
+    def killed(*args):
+        raise Killed  # the parts are written, the merge never happens
+
+    out = tmp_path / "o.npz"
+    with monkeypatch.context() as m:
+        m.setattr(pipeline, "write_output", killed)
+        with pytest.raises(Killed):
+            fgrasp.score(h5, out, mesh_root=first, **kw)
+    assert len(list(Path(str(out) + ".parts").glob("part-*.npz"))) == 2
+    notes: list[str] = []
+    fgrasp.score(h5, out, mesh_root=second, log=notes.append, **kw)
+    assert any("discarding 2 parts" in m for m in notes), notes
+    got = read_output(out)
+    for name in want[second]:
+        np.testing.assert_array_equal(got[name], want[second][name], err_msg=name)

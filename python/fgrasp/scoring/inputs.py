@@ -3,15 +3,20 @@
 A `Source` knows how many grasps a file holds and reads any row range of them as raw arrays
 (contacts and normals, contact coordinates on a surface or mesh, or gripper poses); `to_batch`
 turns raw rows into contacts and normals where the geometry lives (a Dask worker holds the mesh).
-A ``.npy`` file is read row range by row range, so memory does not grow with its length; the
-other formats are parsed whole. Every error names the file and the key, column or row.
+``.npy``, ``.npz`` and ``.csv`` files are read row range by row range, so memory does not grow
+with their length: a ``.npy`` file and an uncompressed ``.npz`` member by offset, a compressed
+``.npz`` member by decompressing it front to back, a ``.csv`` file through an index of the byte
+offset of every 1024th row. JSON and ACRONYM files are parsed whole. Values are checked as they
+are read; every error names the file and the key, column or row.
 """
 
 from __future__ import annotations
 
 import csv
+import io
 import json
 import os
+import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -55,6 +60,7 @@ class Source:
     read: Callable[[int, int], dict[str, np.ndarray]]
     geometry: Any = None
     identity: dict = field(default_factory=dict)
+    close: Callable[[], None] = lambda: None  # releases the files `read` keeps open
 
 
 def _bad(path: str, what: str) -> ValueError:
@@ -71,17 +77,20 @@ def _arrays_source(path: str, arrays: dict[str, np.ndarray], kind: str, geometry
     return Source(path, kind, count, read, geometry)
 
 
+def _read_npy_header(f) -> tuple:
+    """Shape, Fortran order and dtype of the .npy array that starts at ``f``'s position, leaving
+    ``f`` at its data; ValueError if it is not one."""
+    version = np.lib.format.read_magic(f)
+    if version == (1, 0):
+        return np.lib.format.read_array_header_1_0(f)
+    return np.lib.format.read_array_header_2_0(f)
+
+
 def _npy_rows(path: str):
     """Shape, dtype and a row reader of a .npy file that reads only the rows asked for."""
     with open(path, "rb") as f:
         try:
-            version = np.lib.format.read_magic(f)
-            read_header = (
-                np.lib.format.read_array_header_1_0
-                if version == (1, 0)
-                else np.lib.format.read_array_header_2_0
-            )
-            shape, fortran, dtype = read_header(f)
+            shape, fortran, dtype = _read_npy_header(f)
         except ValueError as e:
             raise _bad(path, f"expected a .npy array file ({e})") from None
         offset = f.tell()
@@ -169,55 +178,85 @@ def _from_npy(path: str, mode: str, geometry) -> Source:
     return Source(path, kind, shape[0], read, geometry)
 
 
-def _from_mapping(path: str, data: dict, mode: str, geometry, what: str) -> Source:
-    """An .npz or .json file: a mapping of named arrays."""
+@dataclass(frozen=True)
+class _Column:
+    """One array of a mapping file: its shape and dtype, and a reader of any row range of it."""
+
+    shape: tuple
+    dtype: np.dtype
+    rows: Callable[[int, int], np.ndarray]
+
+
+def _from_mapping(
+    path: str, keys, column: Callable[[str], _Column], mode: str, geometry, what: str
+) -> Source:
+    """An .npz or .json file: named arrays (``keys``), each opened by ``column(key)``.
+
+    Shapes and dtypes are checked here, from the headers; the values chunk by chunk as `read`
+    reads them, each error naming the row in the file.
+    """
+    keys = set(keys)
     want = {
         "contacts": ("contacts", "normals"),
         "surface": ("coords",),
-        "mesh": ("poses",) if "poses" in data else ("points",),
+        "mesh": ("poses",) if "poses" in keys else ("points",),
     }
     need = want.get(mode, want["contacts"]) if mode != "contacts" else want["contacts"]
     for key in need:
-        if key not in data:
-            have = ", ".join(sorted(data)) or "none"
+        if key not in keys:
+            have = ", ".join(sorted(keys)) or "none"
             raise _bad(path, f"expected the {what} key {key!r}, it is missing (keys: {have})")
-    arrays: dict[str, np.ndarray] = {}
-    for key in need + tuple(k for k in ("tangents", "center") if k in data):
-        try:
-            raw = np.asarray(data[key])
-        except (TypeError, ValueError) as e:
-            raise _bad(path, f"{key}: expected an array of numbers ({e})") from None
-        if raw.dtype == object:
-            raise _bad(
-                path, f"{key}: expected a rectangular array of numbers, rows of different lengths"
-            )
-        arrays[key] = _check_numbers(path, key, raw)
-    first = arrays[need[0]]
-    if first.ndim == 0 or len(first) == 0:
-        raise _bad(path, f"{need[0]}: expected at least one grasp, got shape {first.shape}")
+    cols: dict[str, _Column] = {}
+    extra = ("tangents", "center") if mode == "contacts" else ()
+    for key in need + tuple(k for k in extra if k in keys):
+        col = column(key)
+        if not np.issubdtype(col.dtype, np.number) or np.issubdtype(col.dtype, np.complexfloating):
+            raise _bad(path, f"{key}: expected real numbers, got dtype {col.dtype}")
+        cols[key] = col
+    shape = cols[need[0]].shape
+    if len(shape) == 0 or shape[0] == 0:
+        raise _bad(path, f"{need[0]}: expected at least one grasp, got shape {shape}")
+    count = shape[0]
+    fixed: dict[str, np.ndarray] = {}  # a centre shared by every grasp, read once
     if mode == "contacts":
-        c = arrays["contacts"]
-        if c.ndim != 3 or c.shape[2] != 3 or c.shape[1] == 0:
-            raise _bad(path, f"contacts: expected shape (N, m, 3), got shape {c.shape}")
+        if len(shape) != 3 or shape[2] != 3 or shape[1] == 0:
+            raise _bad(path, f"contacts: expected shape (N, m, 3), got shape {shape}")
         for key in ("normals", "tangents"):
-            if key in arrays and arrays[key].shape != c.shape:
+            if key in cols and cols[key].shape != shape:
                 raise _bad(
                     path,
-                    f"{key}: expected the shape of contacts {c.shape}, got shape "
-                    f"{arrays[key].shape}",
+                    f"{key}: expected the shape of contacts {shape}, got shape {cols[key].shape}",
                 )
-        if "center" in arrays and arrays["center"].shape not in ((3,), (len(c), 3)):
+        if "center" in cols:
+            if cols["center"].shape not in ((3,), (count, 3)):
+                raise _bad(
+                    path,
+                    f"center: expected shape (3,) or ({count}, 3), got shape "
+                    f"{cols['center'].shape}",
+                )
+            if cols["center"].shape == (3,):
+                fixed["center"] = _check_numbers(path, "center", cols.pop("center").rows(0, 3))
+        kind = "contacts"
+    else:
+        kind = _kind_of_shape(path, need[0], shape, mode)
+        if kind == "graspnet":
             raise _bad(
                 path,
-                f"center: expected shape (3,) or ({len(c)}, 3), got shape {arrays['center'].shape}",
+                f"{need[0]}: expected points on the mesh (N, m, 3), got shape {shape} "
+                "(graspnetAPI grasps are read from their .npy file)",
             )
-        if "center" in arrays and arrays["center"].shape == (3,):
-            arrays["center"] = np.broadcast_to(arrays["center"], (len(c), 3))
-        return _arrays_source(path, arrays, "contacts", geometry)
-    kind = _kind_of_shape(path, need[0], first.shape, mode)
+
+    def read(start: int, stop: int) -> dict[str, np.ndarray]:
+        rows = {k: _check_numbers(path, k, c.rows(start, stop), start) for k, c in cols.items()}
+        for k, value in fixed.items():
+            rows[k] = np.broadcast_to(value, (stop - start,) + value.shape)
+        if kind in ("contacts", "poses"):
+            return rows
+        return {kind: rows[need[0]]}
+
     if kind == "poses":
-        return _poses_source(path, first, geometry)
-    return _arrays_source(path, {kind: first}, kind, geometry)
+        return _poses_source(path, None, geometry, read=read, count=count)
+    return Source(path, kind, count, read, geometry)
 
 
 def csv_columns(kind: str, m: int) -> list[str]:
@@ -229,9 +268,49 @@ def csv_columns(kind: str, m: int) -> list[str]:
     return [f"{p}{i}_{a}" for i in range(m) for p in ("contact", "normal") for a in "xyz"]
 
 
+CSV_EVERY = 1024
+"""A CSV file's index keeps the byte offset of every this many rows (8 bytes each)."""
+_BLOCK = 1 << 20  # bytes read at a time while indexing a CSV file or skipping in an .npz member
+_NOT_A_ROW = (b"\n", b"\r", b"#")  # lines np.loadtxt skips: empty, or a comment from the start
+
+
+def _csv_index(path: str, begin: int) -> tuple[int, np.ndarray]:
+    """The number of rows after byte ``begin`` of a CSV file, and the byte offset of rows 0,
+    `CSV_EVERY`, 2 `CSV_EVERY`, ... A line is a row unless it is empty or starts with ``#``
+    (the lines np.loadtxt skips); the file is read a block at a time."""
+    marks, count, pos, carry = [], 0, begin, b""
+    with open(path, "rb") as f:
+        f.seek(begin)
+        while True:
+            block = f.read(_BLOCK)
+            data = carry + block
+            if not data:
+                break
+            a = np.frombuffer(data, np.uint8)
+            nl = np.flatnonzero(a == 10)
+            if block:
+                if len(nl) == 0:  # a line longer than the block so far
+                    carry = data
+                    continue
+                complete = int(nl[-1]) + 1
+            else:  # the last line, without a newline
+                complete = len(data)
+            starts = np.concatenate(([0], nl[nl + 1 < complete] + 1))
+            first = a[starts]
+            rows = starts[(first != 10) & (first != 13) & (first != 35)]
+            index = np.arange(count, count + len(rows))
+            marks.append(pos + rows[index % CSV_EVERY == 0])
+            count += len(rows)
+            carry, pos = data[complete:], pos + complete
+            if not block:
+                break
+    return count, np.concatenate(marks).astype(np.int64) if marks else np.zeros(0, np.int64)
+
+
 def _from_csv(path: str, mode: str, geometry) -> Source:
-    with open(path, newline="") as f:
-        header = next(csv.reader(f), None)
+    with open(path, "rb") as f:
+        first = f.readline()
+    header = next(csv.reader([first.decode("utf-8-sig", errors="replace")]), None)
     if not header:
         raise _bad(path, "expected a header line of column names, the file is empty")
     header = [h.strip() for h in header]
@@ -247,24 +326,98 @@ def _from_csv(path: str, mode: str, geometry) -> Source:
         if name not in header:
             raise _bad(path, f"expected the column {name!r}, it is missing")
     cols = [header.index(n) for n in names]
-    try:
-        table = np.loadtxt(path, delimiter=",", skiprows=1, usecols=cols, ndmin=2)
-    except ValueError as e:
-        # numpy names the row (counting the header as row 0) and column; keep its words.
-        raise _bad(path, f"expected numbers in columns {', '.join(names)} ({e})") from None
-    if len(table) == 0:
+    count, marks = _csv_index(path, len(first))
+    if count == 0:
         raise _bad(path, "expected at least one grasp row, there is only the header")
-    if not np.isfinite(table).all():
-        row = int(np.argmax(~np.isfinite(table).all(axis=1)))
-        col = names[int(np.argmax(~np.isfinite(table[row])))]
-        raise _bad(path, f"column {col!r}: expected finite values, row {row + 1} has NaN or inf")
-    if kind == "coords":
-        return _arrays_source(path, {"coords": table.reshape(len(table), m, 2)}, kind, geometry)
-    if kind == "points":
-        return _arrays_source(path, {"points": table.reshape(len(table), m, 3)}, kind, geometry)
-    t = table.reshape(len(table), m, 2, 3)
-    arrays = {"contacts": t[:, :, 0], "normals": t[:, :, 1]}
-    return _arrays_source(path, arrays, "contacts", geometry)
+    end = os.path.getsize(path)
+    last: dict[int, int] = {}  # the offset a read ended at: where the next chunk starts
+
+    def offset(row: int) -> int:
+        """The byte offset of row ``row`` (0 = the first after the header)."""
+        if row == count:
+            return end
+        if row in last:
+            return last[row]
+        pos, skip = int(marks[row // CSV_EVERY]), row % CSV_EVERY
+        with open(path, "rb") as f:
+            f.seek(pos)
+            while skip:
+                line = f.readline()
+                if not line:
+                    raise _bad(path, f"row {row + 1}: the file ended early (changed while read?)")
+                pos += len(line)
+                skip -= line[:1] not in _NOT_A_ROW
+        return pos
+
+    def read(start: int, stop: int) -> dict[str, np.ndarray]:
+        lo, hi = offset(start), offset(stop)
+        last.clear()
+        last[stop] = hi
+        table = np.empty((stop - start, len(cols)))
+        done = 0
+        # A block of whole lines at a time, so that the text never takes more than a block.
+        with open(path, "rb") as f:
+            f.seek(lo)
+            left, carry = hi - lo, b""
+            while left or carry:
+                got = f.read(min(_BLOCK, left))
+                if left and not got:
+                    raise _bad(path, f"row {start + done + 1}: the file ended early")
+                block, left = carry + got, left - len(got)
+                cut = len(block) if left == 0 else block.rfind(b"\n") + 1
+                if cut == 0:  # no line end in the block yet: read on
+                    carry = block
+                    continue
+                lines, carry = block[:cut], block[cut:]
+                try:
+                    part = np.loadtxt(
+                        io.BytesIO(lines), delimiter=",", usecols=cols, ndmin=2, encoding="utf-8"
+                    )
+                except ValueError as e:  # UnicodeDecodeError too
+                    text = lines.decode("utf-8", errors="replace")
+                    raise _bad(path, _csv_problem(text, names, cols, start + done, e)) from None
+                if len(part) > stop - start - done:
+                    break
+                table[done : done + len(part)] = part
+                done += len(part)
+        if done != stop - start:
+            raise _bad(path, f"rows {start + 1}-{stop}: expected {stop - start}, read {done}")
+        if not np.isfinite(table).all():
+            r = int(np.argmax(~np.isfinite(table).all(axis=1)))
+            col = names[int(np.argmax(~np.isfinite(table[r])))]
+            raise _bad(
+                path,
+                f"column {col!r}: expected finite values, row {start + r + 1} has NaN or inf",
+            )
+        n = len(table)
+        if kind == "coords":
+            return {"coords": table.reshape(n, m, 2)}
+        if kind == "points":
+            return {"points": table.reshape(n, m, 3)}
+        t = table.reshape(n, m, 2, 3)
+        return {"contacts": t[:, :, 0], "normals": t[:, :, 1]}
+
+    return Source(path, kind, count, read, geometry)
+
+
+def _csv_problem(text: str, names: list[str], cols: list[int], start: int, error) -> str:
+    """What np.loadtxt could not read in ``text`` (the rows from ``start`` on): the first cell
+    that is no number, by its column name and its row (the header is row 0)."""
+    row = start
+    for line in text.split("\n"):
+        if line[:1] in ("", "\r", "#"):
+            continue
+        row += 1
+        fields = line.rstrip("\r").split("#")[0].split(",")
+        if len(fields) <= max(cols):
+            return f"row {row}: expected {max(cols) + 1} columns, got {len(fields)}"
+        for name, c in zip(names, cols):
+            try:
+                float(fields[c])
+            except ValueError:
+                return f"column {name!r}: expected a number, row {row} has {fields[c]!r}"
+    # numpy counts rows from this chunk's first; name the chunk
+    return f"rows {start + 1}-{row}: expected numbers in columns {', '.join(names)} ({error})"
 
 
 def _poses_source(path, poses, geometry, *, sizes=None, read=None, count=None) -> Source:
@@ -341,6 +494,10 @@ def open_source(
         "surface": surface,
         "mesh": None if mesh is None else _file_identity(mesh, "mesh"),
         "gripper": gripper,
+        # ACRONYM files name their mesh relative to the root: another root, another mesh.
+        "mesh_root": None
+        if mesh_root is None or suffix != ".h5"
+        else str(Path(mesh_root).resolve()),
     }
     if suffix == ".h5":
         source = _from_acronym(path, mesh, gripper, mesh_root)
@@ -359,7 +516,7 @@ def open_source(
             raise _bad(path, "expected a .npz, .npy, .csv, .json or ACRONYM .h5 file")
         if source.kind == "points":
             source.geometry = geometry[0]
-    source.identity = identity
+    source.identity = {**identity, **source.identity}
     return source
 
 
@@ -383,17 +540,135 @@ def _load_mesh(path):
 
 
 def _from_npz(path: str, mode: str, geometry) -> Source:
-    import zipfile
+    try:
+        archive = zipfile.ZipFile(path)
+    except (OSError, zipfile.BadZipFile, EOFError, ValueError) as e:
+        raise _bad(path, f"expected an .npz archive of arrays ({e})") from None
+    members = {
+        (i.filename[:-4] if i.filename.endswith(".npy") else i.filename): i
+        for i in archive.infolist()
+    }
+    streams: list[_MemberStream] = []
+
+    def column(key: str) -> _Column:
+        return _npz_member(path, archive, members[key], key, streams)
+
+    def close() -> None:
+        for stream in streams:
+            stream.close()
+        archive.close()
 
     try:
-        with np.load(path, allow_pickle=False) as z:
-            data = {k: z[k] for k in z.files}
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
-        raise _bad(path, f"expected an .npz archive of arrays ({e})") from None
-    return _from_mapping(path, data, mode, geometry, ".npz")
+        source = _from_mapping(path, members, column, mode, geometry, ".npz")
+    except BaseException:
+        close()
+        raise
+    source.close = close
+    return source
+
+
+def _npz_member(path: str, archive, info, key: str, streams: list) -> _Column:
+    """One array of an .npz archive, read by row range: an uncompressed member straight from
+    the file at its offset, a compressed one by a `_MemberStream`."""
+    try:
+        with archive.open(info) as f:
+            shape, fortran, dtype = _read_npy_header(f)
+            header = f.tell()
+    except (OSError, ValueError, EOFError, RuntimeError, zipfile.BadZipFile) as e:
+        raise _bad(path, f"{key}: expected an array in the .npz archive ({e})") from None
+    shape = tuple(shape)
+    if dtype.hasobject:
+        return _Column(shape, dtype, lambda a, b: None)  # refused by its dtype
+    size = int(np.prod(shape, dtype=np.int64)) * dtype.itemsize
+    if info.file_size != header + size:
+        raise _bad(
+            path,
+            f"{key}: expected {header + size} bytes for shape {shape}, the archive member "
+            f"has {info.file_size}",
+        )
+    if fortran or len(shape) == 0:  # rows are not contiguous: read the array whole
+        with archive.open(info) as f:
+            whole = np.lib.format.read_array(f, allow_pickle=False)
+        return _Column(shape, dtype, lambda a, b: whole[a:b])
+    row = int(np.prod(shape[1:], dtype=np.int64))
+    tail = shape[1:]
+    if info.compress_type == zipfile.ZIP_STORED and not info.flag_bits & 1:
+        offset = _stored_offset(path, info) + header
+
+        def rows(start: int, stop: int) -> np.ndarray:
+            with open(path, "rb") as f:
+                f.seek(offset + start * row * dtype.itemsize)
+                out = np.fromfile(f, dtype=dtype, count=(stop - start) * row)
+            return out.reshape((stop - start,) + tail)
+
+        return _Column(shape, dtype, rows)
+    stream = _MemberStream(path, key, archive, info)
+    streams.append(stream)
+
+    def rows(start: int, stop: int) -> np.ndarray:
+        raw = stream.read(
+            header + start * row * dtype.itemsize, (stop - start) * row * dtype.itemsize
+        )
+        return raw.view(dtype).reshape((stop - start,) + tail)
+
+    return _Column(shape, dtype, rows)
+
+
+def _stored_offset(path: str, info) -> int:
+    """Where the bytes of an uncompressed zip member start in the file: after its local header,
+    whose name and extra field may differ in length from the central directory's."""
+    import struct
+
+    with open(path, "rb") as f:
+        f.seek(info.header_offset)
+        local = f.read(30)
+    if len(local) < 30 or local[:4] != b"PK\x03\x04":
+        raise _bad(path, f"{info.filename}: expected a zip member at byte {info.header_offset}")
+    name, extra = struct.unpack("<HH", local[26:30])
+    return info.header_offset + 30 + name + extra
+
+
+class _MemberStream:
+    """A compressed .npz member read front to back: a read at or after the end of the last one
+    continues the decompression (skipping a block at a time); a read before it starts over."""
+
+    def __init__(self, path: str, key: str, archive, info):
+        self.path, self.key, self.archive, self.info = path, key, archive, info
+        self.file = None
+        self.pos = 0
+
+    def read(self, offset: int, size: int) -> np.ndarray:
+        try:
+            if self.file is None or offset < self.pos:
+                self.close()
+                self.file, self.pos = self.archive.open(self.info), 0
+            while self.pos < offset:
+                got = len(self.file.read(min(_BLOCK, offset - self.pos)))
+                if got == 0:
+                    raise EOFError("the member ends early")
+                self.pos += got
+            out = np.empty(size, np.uint8)
+            view, done = memoryview(out), 0
+            while done < size:
+                got = self.file.readinto(view[done:])
+                if not got:
+                    raise EOFError("the member ends early")
+                done += got
+            self.pos += size
+            return out
+        except (OSError, EOFError, zipfile.BadZipFile) as e:
+            self.close()
+            raise _bad(self.path, f"{self.key}: the archive member is damaged ({e})") from None
+
+    def close(self) -> None:
+        if self.file is not None:
+            self.file.close()
+            self.file = None
 
 
 def _from_json(path: str, mode: str, geometry) -> Source:
+    """JSON is parsed whole (the standard library has no streaming parser): a JSON input takes
+    the memory of its text and Python lists, about 1.7 KB per 3-contact grasp (docs/scoring.md)."""
     try:
         with open(path) as f:
             data = json.load(f)
@@ -401,7 +676,19 @@ def _from_json(path: str, mode: str, geometry) -> Source:
         raise _bad(path, f"expected JSON ({e})") from None
     if not isinstance(data, dict):
         raise _bad(path, f"expected a JSON object of arrays, got a {type(data).__name__}")
-    return _from_mapping(path, data, mode, geometry, "JSON")
+
+    def column(key: str) -> _Column:
+        try:
+            raw = np.asarray(data.pop(key))  # the lists go as soon as the array exists
+        except (TypeError, ValueError) as e:
+            raise _bad(path, f"{key}: expected an array of numbers ({e})") from None
+        if raw.dtype == object:
+            raise _bad(
+                path, f"{key}: expected a rectangular array of numbers, rows of different lengths"
+            )
+        return _Column(raw.shape, raw.dtype, lambda a, b: raw[a:b])
+
+    return _from_mapping(path, list(data), column, mode, geometry, "JSON")
 
 
 def _from_acronym(path: str, mesh, gripper, mesh_root) -> Source:
@@ -421,7 +708,10 @@ def _from_acronym(path: str, mesh, gripper, mesh_root) -> Source:
         raise ValueError(
             f"{path}: gripper/type: expected one of {', '.join(GRIPPERS)}, got {gripper!r}"
         )
-    return _poses_source(path, obj.poses, (obj_mesh, gripper))
+    source = _poses_source(path, obj.poses, (obj_mesh, gripper))
+    if mesh is None:  # the mesh file the root gave, so that editing it also changes the key
+        source.identity = {"acronym_mesh": _file_identity(Path(mesh_root) / obj.mesh_file, "mesh")}
+    return source
 
 
 # -- raw rows to contacts ------------------------------------------------------------------------

@@ -284,7 +284,8 @@ def score(
     edges, torque_scale, method, **contact_model
         Passed to every quality function.
     chunk : int
-        Grasps per chunk (memory grows with it, not with the input).
+        Grasps per chunk: memory grows with it, not with the input (.npy, .npz and .csv
+        inputs are read chunk by chunk; JSON is parsed whole, see docs/scoring.md).
     threads : int, optional
         OpenMP threads per chunk (default: all cores; 1 per task on Dask).
     scheduler : str or distributed.Client, optional
@@ -315,6 +316,13 @@ def score(
             except ImportError:
                 raise ValueError("out: Parquet output needs pyarrow: pip install pyarrow") from None
     source = open_source(input, surface=surface, mesh=mesh, gripper=gripper, mesh_root=mesh_root)
+    try:
+        return _score(source, out, options, chunk, threads, scheduler, progress, log)
+    finally:
+        source.close()
+
+
+def _score(source: Source, out, options, chunk, threads, scheduler, progress, log) -> ScoreResult:
     log = log or (lambda message: None)
     starts = list(range(0, source.count, chunk))
     if out is None:
