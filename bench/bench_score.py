@@ -2,6 +2,9 @@
 
     python bench/bench_score.py robust [--grasps N] [--population closed|generic]
     python bench/bench_score.py scale [--count N] [--columns q,valid] [--chunk C]
+    python bench/bench_score.py memory [--count N] [--formats npy,npz,npz-compressed,csv]
+        [--chunk C] [--compare-with PYTHONPATH]
+    python bench/bench_score.py startup [--compare-with PYTHONPATH]
 
 robust: the same grasps (random 3-contact grasps force-closed somewhere below mu = 1.5, or with
 --population generic all grasps of sample_generic, most never force-closed) under four friction
@@ -16,6 +19,15 @@ scale: N random grasps (fgrasp.sample_generic) in a .npy file, scored by `fgrasp
 local 2-thread run and on a LocalCluster of 2 worker processes x 1 thread (`--scheduler
 local:2`), each a fresh process, wall-clock and peak resident memory (ru_maxrss); the two
 outputs are compared byte for byte.
+
+memory: the same N grasps written as each input format (written block by block, so the
+benchmark itself stays small; .csv at %.17g), each scored by `fgrasp score --threads 2 --out
+*.npz` in a fresh process: wall-clock and peak resident memory (ru_maxrss) of that process.
+With --compare-with, the same files are also scored by the fgrasp found on that PYTHONPATH (e.g.
+an older checkout), back to back with this one.
+
+startup: wall-clock of `python -m fgrasp score --help` in a fresh process, best and median of 7,
+interleaved with the same command of --compare-with's fgrasp.
 """
 
 from __future__ import annotations
@@ -115,7 +127,78 @@ def write_grasps(path: Path, count: int, block: int = 500_000) -> None:
             f.write(np.ascontiguousarray(np.concatenate([c, n], axis=2)).tobytes())
 
 
-def run_score(args: list[str]) -> tuple[float, float]:
+def _blocks(count: int, block: int = 500_000):
+    """The grasps of `write_grasps`, block by block: (contacts, normals)."""
+    for k, start in enumerate(range(0, count, block)):
+        yield fgrasp.sample_generic(min(block, count - start), seed=100 + k)
+
+
+def write_input(path: Path, fmt: str, count: int) -> None:
+    """``count`` grasps of `write_grasps` as ``fmt`` (npy, npz, npz-compressed, csv)."""
+    import zipfile
+
+    from fgrasp.scoring.inputs import csv_columns
+
+    if fmt == "npy":
+        write_grasps(path, count)
+    elif fmt.startswith("npz"):
+        mode = zipfile.ZIP_DEFLATED if fmt == "npz-compressed" else zipfile.ZIP_STORED
+        with zipfile.ZipFile(path, "w", compression=mode, allowZip64=True) as z:
+            for which, key in enumerate(("contacts", "normals")):
+                with z.open(f"{key}.npy", "w", force_zip64=True) as f:
+                    header = {"descr": "<f8", "fortran_order": False, "shape": (count, 3, 3)}
+                    np.lib.format.write_array_header_1_0(f, header)
+                    for pair in _blocks(count):
+                        f.write(np.ascontiguousarray(pair[which]).tobytes())
+    else:
+        with open(path, "w") as f:
+            f.write(",".join(csv_columns("contacts", 3)) + "\n")
+            for c, n in _blocks(count):
+                np.savetxt(f, np.stack([c, n], axis=2).reshape(len(c), -1), "%.17g", ",")
+
+
+def bench_memory(count: int, formats: list[str], chunk: int, columns: str, other) -> None:
+    with tempfile.TemporaryDirectory(dir=os.environ.get("FGRASP_BENCH_DIR")) as tmp:
+        tmp = Path(tmp)
+        for fmt in formats:
+            path = tmp / ("g." + fmt.split("-")[0])
+            t0 = time.perf_counter()
+            write_input(path, fmt, count)
+            size = path.stat().st_size / 2**20
+            written = time.perf_counter() - t0
+            args = [str(path), "--columns", columns, "--chunk", str(chunk), "--no-progress"]
+            args += ["--threads", "2", "--out", str(tmp / "o.npz")]
+            runs = [("this", None)] + ([("other", other)] if other else [])
+            for name, pythonpath in runs:
+                t, rss = run_score(args, pythonpath)
+                print(
+                    f"{fmt:15s} {count:>9d} grasps {size:8.0f} MiB (written in {written:5.1f} s)"
+                    f"  {name:5s}: {t:7.1f} s  peak RSS {rss:6.0f} MiB  load "
+                    f"{os.getloadavg()[0]:.1f}",
+                    flush=True,
+                )
+            path.unlink()
+
+
+def bench_startup(other: str | None, repeats: int = 7) -> None:
+    runs = {"this": None, **({"other": other} if other else {})}
+    times: dict[str, list[float]] = {name: [] for name in runs}
+    for _ in range(repeats):
+        for name, pythonpath in runs.items():  # interleaved: the load slows both alike
+            env = None if pythonpath is None else dict(os.environ, PYTHONPATH=pythonpath)
+            cmd = [sys.executable, "-m", "fgrasp", "score", "--help"]
+            t0 = time.perf_counter()
+            subprocess.run(cmd, env=env, check=True, stdout=subprocess.DEVNULL)
+            times[name].append(time.perf_counter() - t0)
+    for name, ts in times.items():
+        ts.sort()
+        print(
+            f"fgrasp score --help, {name:5s}: best {ts[0] * 1e3:6.0f} ms  median "
+            f"{ts[len(ts) // 2] * 1e3:6.0f} ms  load {os.getloadavg()[0]:.1f}"
+        )
+
+
+def run_score(args: list[str], pythonpath: str | None = None) -> tuple[float, float]:
     """Wall-clock seconds and peak RSS (MiB) of `fgrasp score ARGS` in a fresh process."""
     code = (
         "import resource, subprocess, sys, time\n"
@@ -125,7 +208,8 @@ def run_score(args: list[str]) -> tuple[float, float]:
         "print(done.returncode, t, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)\n"
     )
     cmd = [sys.executable, "-c", code, sys.executable, "-m", "fgrasp", "score", *args]
-    out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout.split()
+    env = None if pythonpath is None else dict(os.environ, PYTHONPATH=pythonpath)
+    out = subprocess.run(cmd, capture_output=True, text=True, check=True, env=env).stdout.split()
     rc, seconds, rss_kib = int(out[-3]), float(out[-2]), int(out[-1])
     if rc != 0:
         raise SystemExit(f"fgrasp score {' '.join(args)} failed")
@@ -160,7 +244,9 @@ def main() -> None:
     p = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    p.add_argument("part", choices=["robust", "scale"])
+    p.add_argument("part", choices=["robust", "scale", "memory", "startup"])
+    p.add_argument("--formats", default="npy,npz,npz-compressed,csv")
+    p.add_argument("--compare-with", default=None, metavar="PYTHONPATH")
     p.add_argument("--grasps", type=int, default=1000)
     p.add_argument("--population", choices=["closed", "generic"], default="closed")
     p.add_argument("--count", type=int, default=100_000)
@@ -173,6 +259,10 @@ def main() -> None:
     )
     if a.part == "robust":
         bench_robust(a.grasps, a.population)
+    elif a.part == "startup":
+        bench_startup(a.compare_with)
+    elif a.part == "memory":
+        bench_memory(a.count, a.formats.split(","), a.chunk, a.columns, a.compare_with)
     else:
         bench_scale(a.count, a.columns, a.chunk)
 
