@@ -1,7 +1,9 @@
 """The long soak of the fuzz suite: the invariants of tests/python/test_fuzz.py over hundreds of
 thousands of grasps, in batches.
 
-    python bench/soak_quality.py --grasps 200000 [--qhull-every 10] [--threads 2] [--seed 0]
+    python bench/soak_quality.py --grasps 200000 [--first-batch B] [--state SHARD.json]
+        [--qhull-every 10] [--threads 2] [--seed 0]
+    python bench/soak_quality.py --merge SHARD.json [SHARD.json ...]
 
 Every batch is 1000 grasps of one family, contact count and cone size (tests/python/
 grasp_families.py) at all nine friction values. Checked per batch: auto and fast agree on Q^
@@ -9,13 +11,21 @@ grasp_families.py) at all nine friction values. Checked per batch: auto and fast
 non-decreasing in mu; flat sets give the reference -dist(0, aff W); a permutation of the
 contacts and a rigid motion change nothing; 1 and 2 threads give the same bits. Prints the
 throughput and every finding (at most 5 examples per invariant); exits 1 if there is one.
+
+Batch b draws from its own generator (seed, b), so a soak is sharded by batch range: shards run
+on different machines or days (`--first-batch`) cover disjoint grasps, and `--merge` adds their
+counts. With `--state`, the shard's tally is rewritten atomically after every batch and a run
+with the same state file continues after its last finished batch: an interrupted soak loses at
+most the batch it was in.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
+import signal
 import sys
 import time
 from collections import defaultdict
@@ -50,6 +60,16 @@ class Tally:
         self.checked: dict[str, int] = defaultdict(int)
         self.violations: dict[str, int] = defaultdict(int)
         self.examples: dict[str, list] = defaultdict(list)
+
+    def to_json(self) -> dict:
+        return {"checked": self.checked, "violations": self.violations, "examples": self.examples}
+
+    def add_json(self, d: dict) -> None:
+        for name in INVARIANTS:
+            self.checked[name] += d["checked"].get(name, 0)
+            self.violations[name] += d["violations"].get(name, 0)
+            room = max(0, 5 - len(self.examples[name]))
+            self.examples[name].extend(tuple(e) for e in d["examples"].get(name, [])[:room])
 
     def record(
         self, name: str, bad: np.ndarray, label: tuple, got: np.ndarray, want: np.ndarray
@@ -124,39 +144,83 @@ def soak_batch(
     return (evaluations + 3) * BATCH * len(mus)
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--grasps", type=int, default=200_000)
-    ap.add_argument("--qhull-every", type=int, default=10)
-    ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--seed", type=int, default=0)
-    a = ap.parse_args()
-    rng = np.random.default_rng(a.seed)
-    tally = Tally()
-    batches = (a.grasps + BATCH - 1) // BATCH
-    evaluations = 0
-    start = time.perf_counter()
-    for b in range(batches):
-        family = FAMILIES[b % len(FAMILIES)]
-        evaluations += soak_batch(tally, rng, family, b % a.qhull_every == 0, a.threads)
-        if (b + 1) % 20 == 0:
-            print(f"  {b + 1}/{batches} batches, {time.perf_counter() - start:.0f} s", flush=True)
-    elapsed = time.perf_counter() - start
-    grasps = batches * BATCH
+def report(tally: Tally, grasps: int, evaluations: int, elapsed: float, threads) -> None:
     print(
-        f"machine: {platform.machine()}, {os.cpu_count()} cores; threads {a.threads}; "
+        f"machine: {platform.machine()}, {os.cpu_count()} cores; threads {threads}; "
         f"fgrasp {fgrasp.__version__}"
     )
     print(
         f"{grasps} grasps x {len(FRICTIONS)} friction values, {evaluations} quality "
-        f"evaluations in {elapsed:.1f} s: {grasps / elapsed:.0f} grasps/s, "
-        f"{evaluations / elapsed:.0f} evaluations/s"
+        f"evaluations in {elapsed:.1f} s: {grasps / max(elapsed, 1e-9):.1f} grasps/s, "
+        f"{evaluations / max(elapsed, 1e-9):.0f} evaluations/s"
     )
     for name in INVARIANTS:
         print(
             f"{name:30s} {tally.checked[name]:>10d} checks, {tally.violations[name]} violations"
-            + "".join(f"\n    {e}" for e in tally.examples[name])
+            + "".join(f"\n    {tuple(e)}" for e in tally.examples[name])
         )
+
+
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt
+
+
+def _write_state(path: Path, state: dict) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(state, indent=1))
+    os.replace(tmp, path)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--grasps", type=int, default=200_000)
+    ap.add_argument("--first-batch", type=int, default=0)
+    ap.add_argument("--state", type=Path, help="the shard's tally, rewritten after every batch")
+    ap.add_argument("--merge", type=Path, nargs="+", help="add up the tallies of these shards")
+    ap.add_argument("--qhull-every", type=int, default=10)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=0)
+    a = ap.parse_args()
+    if a.merge:
+        tally, grasps, evaluations, elapsed = Tally(), 0, 0, 0.0
+        for path in a.merge:
+            d = json.loads(path.read_text())
+            tally.add_json(d["tally"])
+            grasps += d["batches_done"] * BATCH
+            evaluations += d["evaluations"]
+            elapsed += d["seconds"]
+            print(f"{path}: batches {d['first_batch']}..{d['first_batch'] + d['batches_done'] - 1}")
+        report(tally, grasps, evaluations, elapsed, "as in each shard")
+        return 1 if sum(tally.violations.values()) else 0
+    batches = (a.grasps + BATCH - 1) // BATCH
+    tally = Tally()
+    done, evaluations, elapsed = 0, 0, 0.0
+    settings = {"seed": a.seed, "first_batch": a.first_batch, "qhull_every": a.qhull_every}
+    if a.state and a.state.exists():
+        d = json.loads(a.state.read_text())
+        if {k: d[k] for k in settings} != settings:
+            sys.exit(f"{a.state}: a shard of other settings ({ {k: d[k] for k in settings} })")
+        tally.add_json(d["tally"])
+        done, evaluations, elapsed = d["batches_done"], d["evaluations"], d["seconds"]
+        print(f"{a.state}: continuing after {done} batches", flush=True)
+    start = time.perf_counter() - elapsed
+    signal.signal(signal.SIGTERM, _interrupt)  # a killed shard reports what it finished
+    try:
+        for b in range(a.first_batch + done, a.first_batch + batches):
+            rng = np.random.default_rng([a.seed, b])
+            family = FAMILIES[b % len(FAMILIES)]
+            evaluations += soak_batch(tally, rng, family, b % a.qhull_every == 0, a.threads)
+            done += 1
+            if a.state:
+                state = {**settings, "batches_done": done, "evaluations": evaluations}
+                state.update(seconds=time.perf_counter() - start, tally=tally.to_json())
+                _write_state(a.state, state)
+            if done % 20 == 0:
+                seconds = time.perf_counter() - start
+                print(f"  {done}/{batches} batches, {seconds:.0f} s", flush=True)
+    except KeyboardInterrupt:
+        print(f"interrupted: {done} batches finished", flush=True)
+    report(tally, done * BATCH, evaluations, time.perf_counter() - start, a.threads)
     return 1 if sum(tally.violations.values()) else 0
 
 
