@@ -499,3 +499,67 @@ def test_derivatives_must_return_three_arrays():
         bad.normal(_grid(3, 3))
     with pytest.raises(ValueError, match="derivatives"):
         Surface(lambda u, t: 1.0 + 0.0 * u, -0.5, 0.5, derivatives=3)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_second_derivatives_of_the_four_surfaces_match_differences_of_the_first(name):
+    s = SURFACES[name]
+    uv = _random_uv(np.random.default_rng(6), 1000)
+    u, th = uv[..., 0], uv[..., 1]
+    h = 1e-5
+    fuu, fut, ftt = (np.broadcast_to(x, u.shape) for x in s.second_derivatives(u, th))
+    d_u = (np.asarray(s.f_u(u + h, th)) - s.f_u(u - h, th)) / (2 * h)
+    d_t = (np.asarray(s.f_theta(u, th + h)) - s.f_theta(u, th - h)) / (2 * h)
+    d_ut = (np.asarray(s.f_u(u, th + h)) - s.f_u(u, th - h)) / (2 * h)
+    for exact, approx in ((fuu, d_u), (ftt, d_t), (fut, d_ut)):
+        np.testing.assert_allclose(exact, approx, atol=1e-5 * max(1.0, np.abs(exact).max()))
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_exact_frame_derivatives_are_the_limit_of_fourth_order_differences(name):
+    """The frame's derivatives from second derivatives: 4th-order central differences of
+    `contact_frame` converge to them at their order (the error falls about 16x per halving
+    of the step), so they are the derivatives and not a nearby approximation."""
+    s = SURFACES[name]
+    uv, _, _ = s.sample(500, seed=3)
+    dp, dn, dt = s.frame_derivatives(uv)
+    t_u, t_th = s.tangents(uv)
+    assert np.array_equal(dp, np.stack([t_u, t_th], axis=-2))
+
+    def error(h):
+        out = []
+        for exact, which in ((dn, 1), (dt, 2)):
+            approx = np.empty_like(exact)
+            for k in range(2):
+                e = np.zeros(2)
+                e[k] = h
+                at = [s.contact_frame(uv + j * e)[which] for j in (1, -1, 2, -2)]
+                approx[..., k, :] = (8 * (at[0] - at[1]) - (at[2] - at[3])) / (12 * h)
+            out.append(np.abs(approx - exact).max() / np.abs(exact).max())
+        return np.array(out)
+
+    coarse, fine = error(1e-3), error(5e-4)
+    assert np.all((fine < 1e-3) & ((fine < 1e-9) | (coarse / fine > 10))), (coarse, fine)
+    # Without second derivatives: the central differences of the frame, close to the same.
+    fd = dataclasses.replace(s, second_derivatives=None).frame_derivatives(uv)
+    np.testing.assert_allclose(fd[1], dn, atol=1e-5 * np.abs(dn).max())
+    np.testing.assert_allclose(fd[2], dt, atol=1e-5 * np.abs(dt).max())
+
+
+def test_second_derivatives_errors_name_the_argument():
+    shape = dict(derivatives=lambda u, t: (1.0 + 0.0 * u, 0.0 * u, 0.0 * u))
+    bad = Surface(
+        lambda u, t: 1.0 + 0.0 * u, -0.5, 0.5, second_derivatives=lambda u, t: (u,), **shape
+    )
+    with pytest.raises(ValueError, match="^second_derivatives: expected a tuple"):
+        bad.frame_derivatives(_grid(3, 3))
+
+    def raises(u, t):
+        raise ZeroDivisionError("boom")
+
+    failing = Surface(lambda u, t: 1.0 + 0.0 * u, -0.5, 0.5, second_derivatives=raises, **shape)
+    with pytest.raises(ValueError, match="^second_derivatives: the function raised") as info:
+        failing.frame_derivatives(_grid(3, 3))
+    assert isinstance(info.value.__cause__, ZeroDivisionError)
+    with pytest.raises(ValueError, match="^second_derivatives: expected a callable"):
+        Surface(lambda u, t: 1.0 + 0.0 * u, -0.5, 0.5, second_derivatives=3)

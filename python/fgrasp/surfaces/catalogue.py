@@ -1,8 +1,8 @@
 """The four objects of the friction paper's Fig. 5 (S1, S3, S5, S7 of the moduli paper's Fig. 2).
 
 Neither paper publishes the radius functions f, so these closed forms were chosen to look like
-the renderings; each carries exact derivatives. The report's Fig. 5 section sets them beside the
-original renders.
+the renderings; each carries exact first and second derivatives. The report's Fig. 5 section
+sets them beside the original renders.
 """
 
 from __future__ import annotations
@@ -16,34 +16,43 @@ __all__ = ["SURFACES", "bottle", "jar", "box", "twisted_tube"]
 
 FloatArray = npt.NDArray[np.float64]
 
-# Building blocks, each with its derivative, so that the four surfaces carry exact f_u, f_theta.
+# Building blocks, each with its first and second derivatives, so that the four surfaces carry
+# exact f_u, f_theta and the second derivatives the frame's derivatives need.
 
 
-def _logistic(x: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """σ(x) = 1 / (1 + e^-x) and σ'(x) = σ (1 - σ)."""
+def _logistic(x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """σ(x) = 1 / (1 + e^-x), σ' = σ (1 - σ) and σ'' = σ' (1 - 2 σ)."""
     s = 0.5 * (1.0 + np.tanh(0.5 * x))
-    return s, s * (1.0 - s)
+    ds = s * (1.0 - s)
+    return s, ds, ds * (1.0 - 2.0 * s)
 
 
-def _bump(x: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """exp(-x^2) and its derivative."""
+def _bump(x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """exp(-x^2) and its first two derivatives."""
     g = np.exp(-x * x)
-    return g, -2.0 * x * g
+    return g, -2.0 * x * g, (4.0 * x * x - 2.0) * g
 
 
-def _superellipse(phi: FloatArray, p: int, ax: float, ay: float) -> tuple[FloatArray, FloatArray]:
-    """Polar radius ρ(φ) = ((cos φ / ax)^p + (sin φ / ay)^p)^(-1/p) of |x/ax|^p + |y/ay|^p = 1.
+def _superellipse(
+    phi: FloatArray, p: int, ax: float, ay: float
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Polar radius ρ(φ) = ((cos φ / ax)^p + (sin φ / ay)^p)^(-1/p) of |x/ax|^p + |y/ay|^p = 1,
+    with ρ' and ρ''.
 
     p is even, so no absolute values appear and ρ is analytic (the sum is >= 2^(1 - p/2) /
-    max(ax, ay)^p > 0): a rounded rectangle without kinks.
+    max(ax, ay)^p > 0): a rounded rectangle without kinks. With q the sum, ρ = q^(-1/p) gives
+    ρ' = -ρ q' / (p q) and ρ'' = -(ρ' q' + ρ q'' - ρ q'^2 / q) / (p q).
     """
     cos, sin = np.cos(phi), np.sin(phi)
     c, s = cos / ax, sin / ay
-    c_p1, s_p1 = _ipow(c, p - 1), _ipow(s, p - 1)
+    c_p2, s_p2 = _ipow(c, p - 2), _ipow(s, p - 2)
+    c_p1, s_p1 = c_p2 * c, s_p2 * s
     q = c_p1 * c + s_p1 * s
     dq = p * (s_p1 * cos / ay - c_p1 * sin / ax)
+    ddq = p * ((p - 1) * (c_p2 * (sin / ax) ** 2 + s_p2 * (cos / ay) ** 2) - c_p1 * c - s_p1 * s)
     r = q ** (-1.0 / p)
-    return r, -r * dq / (p * q)
+    dr = -r * dq / (p * q)
+    return r, dr, -(dr * dq + r * ddq - r * dq * dq / q) / (p * q)
 
 
 def _ipow(x: FloatArray, n: int) -> FloatArray:
@@ -59,11 +68,15 @@ def _ipow(x: FloatArray, n: int) -> FloatArray:
 
 
 def _revolution(parts, a: float, b: float, name: str) -> Surface:
-    """A surface of revolution from ``parts(u) -> (f, f_u)``, independent of theta."""
+    """A surface of revolution from ``parts(u) -> (f, f_u, f_uu)``, independent of theta."""
 
     def derivatives(u, t):
-        r, dr = parts(u)
+        r, dr, _ = parts(u)
         return r + 0.0 * t, dr + 0.0 * t, np.zeros(np.broadcast(u, t).shape)
+
+    def second_derivatives(u, t):
+        zero = np.zeros(np.broadcast(u, t).shape)
+        return parts(u)[2] + zero, zero, zero
 
     return Surface(
         lambda u, t: parts(u)[0] + 0.0 * t,
@@ -72,6 +85,7 @@ def _revolution(parts, a: float, b: float, name: str) -> Surface:
         f_u=lambda u, t: parts(u)[1] + 0.0 * t,
         f_theta=lambda u, t: np.zeros(np.broadcast(u, t).shape),
         derivatives=derivatives,
+        second_derivatives=second_derivatives,
         name=name,
     )
 
@@ -87,9 +101,10 @@ def bottle() -> Surface:
     rb, rn, us, w, lip, wl = 0.4, 0.085, 0.55, 0.045, 0.022, 0.03
 
     def parts(u):
-        s, ds = _logistic((us - u) / w)
-        g, dg = _bump((1.0 - u) / wl)
-        return rn + (rb - rn) * s + lip * g, -(rb - rn) * ds / w - lip * dg / wl
+        s, ds, dds = _logistic((us - u) / w)
+        g, dg, ddg = _bump((1.0 - u) / wl)
+        f = rn + (rb - rn) * s + lip * g
+        return f, -(rb - rn) * ds / w - lip * dg / wl, (rb - rn) * dds / w**2 + lip * ddg / wl**2
 
     return _revolution(parts, -0.8, 0.8, "bottle")
 
@@ -108,12 +123,17 @@ def jar() -> Surface:
     rb, rn, us, w, lip, ul, wl, h, w0 = 0.42, 0.3, 0.86, 0.025, 0.05, 0.975, 0.018, 0.12, 0.03
 
     def parts(u):
-        s, ds = _logistic((us - u) / w)
-        body, dbody = rn + (rb - rn) * s, -(rb - rn) * ds / w
+        s, ds, dds = _logistic((us - u) / w)
+        body, dbody, ddbody = rn + (rb - rn) * s, -(rb - rn) * ds / w, (rb - rn) * dds / w**2
         th = np.tanh(u / w0)
         cap, dcap = h + (1.0 - h) * th, (1.0 - h) * (1.0 - th * th) / w0
-        g, dg = _bump((u - ul) / wl)
-        return cap * body + lip * g, dcap * body + cap * dbody + lip * dg / wl
+        ddcap = -2.0 * th * dcap / w0
+        g, dg, ddg = _bump((u - ul) / wl)
+        return (
+            cap * body + lip * g,
+            dcap * body + cap * dbody + lip * dg / wl,
+            ddcap * body + 2.0 * dcap * dbody + cap * ddbody + lip * ddg / wl**2,
+        )
 
     return _revolution(parts, -0.75, 0.78, "jar")
 
@@ -132,8 +152,13 @@ def box() -> Surface:
 
     def profile(u):
         t = 2.0 * u - 1.0
-        t_odd = _ipow(t, 2 * k - 1)
-        return h + (1.0 - h) * (1.0 - t_odd * t), -(1.0 - h) * 4 * k * t_odd
+        t_even = _ipow(t, 2 * k - 2)
+        t_odd = t_even * t
+        return (
+            h + (1.0 - h) * (1.0 - t_odd * t),
+            -(1.0 - h) * 4 * k * t_odd,
+            -(1.0 - h) * 8 * k * (2 * k - 1) * t_even,
+        )
 
     return Surface(
         lambda u, t: _superellipse(t, p, ax, ay)[0] * profile(u)[0],
@@ -142,14 +167,21 @@ def box() -> Surface:
         f_u=lambda u, t: _superellipse(t, p, ax, ay)[0] * profile(u)[1],
         f_theta=lambda u, t: _superellipse(t, p, ax, ay)[1] * profile(u)[0],
         derivatives=lambda u, t: _products(_superellipse(t, p, ax, ay), profile(u)),
+        second_derivatives=lambda u, t: _second_products(_superellipse(t, p, ax, ay), profile(u)),
         name="box",
     )
 
 
 def _products(radial, profile):
-    """(f, f_u, f_theta) of f = rho(theta) g(u) from (rho, rho') and (g, g')."""
-    (r, dr), (g, dg) = radial, profile
+    """(f, f_u, f_theta) of f = rho(theta) g(u) from (rho, rho', rho'') and (g, g', g'')."""
+    (r, dr, _), (g, dg, _) = radial, profile
     return r * g, r * dg, dr * g
+
+
+def _second_products(radial, profile):
+    """(f_uu, f_u theta, f_theta theta) of f = rho(theta) g(u)."""
+    (r, dr, ddr), (g, dg, ddg) = radial, profile
+    return r * ddg, dr * dg, ddr * g
 
 
 def twisted_tube() -> Surface:
@@ -167,19 +199,36 @@ def twisted_tube() -> Surface:
         return (s0 + (s1 - s0) * u) * _superellipse(t - tau * u, p, 1.0, 1.0)[0]
 
     def f_u(u, t):
-        r, dr = _superellipse(t - tau * u, p, 1.0, 1.0)
+        r, dr, _ = _superellipse(t - tau * u, p, 1.0, 1.0)
         return (s1 - s0) * r - tau * (s0 + (s1 - s0) * u) * dr
 
     def f_theta(u, t):
         return (s0 + (s1 - s0) * u) * _superellipse(t - tau * u, p, 1.0, 1.0)[1]
 
     def derivatives(u, t):
-        r, dr = _superellipse(t - tau * u, p, 1.0, 1.0)
+        r, dr, _ = _superellipse(t - tau * u, p, 1.0, 1.0)
         scale = s0 + (s1 - s0) * u
         return scale * r, (s1 - s0) * r - tau * scale * dr, scale * dr
 
+    def second_derivatives(u, t):
+        # phi = theta - tau u: d/du = -tau d/dphi on rho, and s(u) is linear.
+        _, dr, ddr = _superellipse(t - tau * u, p, 1.0, 1.0)
+        scale, slope = s0 + (s1 - s0) * u, s1 - s0
+        return (
+            tau * tau * scale * ddr - 2.0 * tau * slope * dr,
+            slope * dr - tau * scale * ddr,
+            scale * ddr,
+        )
+
     return Surface(
-        f, -0.6, 0.6, f_u=f_u, f_theta=f_theta, derivatives=derivatives, name="twisted_tube"
+        f,
+        -0.6,
+        0.6,
+        f_u=f_u,
+        f_theta=f_theta,
+        derivatives=derivatives,
+        second_derivatives=second_derivatives,
+        name="twisted_tube",
     )
 
 

@@ -151,6 +151,10 @@ class Surface(ParameterDomain):
     derivatives : callable, optional
         ``derivatives(u, theta) -> (f, f_u, f_theta)`` in one call, for radius functions whose
         derivatives share most of their terms; used instead of ``f_u`` and ``f_theta``.
+    second_derivatives : callable, optional
+        ``second_derivatives(u, theta) -> (f_uu, f_u_theta, f_theta_theta)``: with it, the
+        normals' and cone tangents' derivatives (`frame_derivatives`, used by the exact
+        gradients of synthesis) are exact; without it, central differences of the frame.
     name : str
         Label used in plots and ``SURFACES``.
     fd_step : float
@@ -169,12 +173,13 @@ class Surface(ParameterDomain):
     f_u: RadiusFunction | None = None
     f_theta: RadiusFunction | None = None
     derivatives: Callable[[FloatArray, FloatArray], tuple] | None = None
+    second_derivatives: Callable[[FloatArray, FloatArray], tuple] | None = None
     name: str = "surface"
     fd_step: float = RADIUS_FD_STEP
 
     def __post_init__(self) -> None:
         v.function(self.f, "f")
-        for label in ("f_u", "f_theta", "derivatives"):
+        for label in ("f_u", "f_theta", "derivatives", "second_derivatives"):
             if getattr(self, label) is not None:
                 v.function(getattr(self, label), label)
         for label in ("a", "b"):
@@ -263,11 +268,15 @@ class Surface(ParameterDomain):
     def frame_derivatives(self, uv: npt.ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Derivatives of `contact_frame` along ``(u, θ)``, each ``(..., 2, 3)``.
 
-        The points' are exact, ``(t_u, t_θ)``; the normals' and cone tangents' are central
-        differences (step ``FRAME_STEP`` = 1e-5) of the frame built from the radius function's
-        first derivatives, which needs no second derivatives of ``f`` (error about 1e-10).
+        The points' are exact, ``(t_u, t_θ)``. With ``second_derivatives`` (the built-in
+        surfaces have them) the normals' and cone tangents' are exact too, from the second
+        derivatives of c (`_frame_second_derivatives`); otherwise they are central differences
+        (step ``FRAME_STEP`` = 1e-5) of the frame built from the radius function's first
+        derivatives (error about 1e-10).
         """
         uv = np.asarray(uv, dtype=float)
+        if self.second_derivatives is not None:
+            return self._exact_frame_derivatives(uv)
         _, t_u, t_th = self._frame(uv)
         d_points = np.stack([t_u, t_th], axis=-2)
         d_normals = np.empty_like(d_points)
@@ -280,6 +289,62 @@ class Surface(ParameterDomain):
             d_normals[..., k, :] = (n_plus - n_minus) / (2.0 * FRAME_STEP)
             d_tangents[..., k, :] = (t_plus - t_minus) / (2.0 * FRAME_STEP)
         return d_points, d_normals, d_tangents
+
+    def _exact_frame_derivatives(self, uv: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """`frame_derivatives` from the second derivatives of c: with N = t_u × t_θ and
+        n = ±N / |N|, dn = ±(dN - N̂ <N̂, dN>) / |N|, dN = dt_u × t_θ + t_u × dt_θ; with
+        r = t_θ - <t_θ, n> n and t = r / |r|, dt = (dr - t <t, dr>) / |r|."""
+        u, th = _split_uv(uv)
+        f, fu, ft = self._derivatives(u, th)
+        fuu, fut, ftt = self._second(u, th)
+        c, s = np.cos(th), np.sin(th)
+        zero = np.zeros_like(f)
+        h = self.b - self.a
+        t_u = np.stack([fu * c, fu * s, np.full_like(f, h)], axis=-1)
+        t_th = np.stack([ft * c - f * s, ft * s + f * c, zero], axis=-1)
+        # d/du and d/dθ of t_u and t_θ (∂_θ t_u = ∂_u t_θ).
+        t_uu = np.stack([fuu * c, fuu * s, zero], axis=-1)
+        t_ut = np.stack([fut * c - fu * s, fut * s + fu * c, zero], axis=-1)
+        t_tt = np.stack([(ftt - f) * c - 2.0 * ft * s, (ftt - f) * s + 2.0 * ft * c, zero], axis=-1)
+        big_n = np.cross(t_u, t_th)
+        length = np.linalg.norm(big_n, axis=-1, keepdims=True)
+        unit = big_n / length
+        n = unit * np.sign(h)
+        r = t_th - np.sum(t_th * n, axis=-1, keepdims=True) * n
+        r_len = np.linalg.norm(r, axis=-1, keepdims=True)
+        t = r / r_len
+        d_normals, d_tangents = [], []
+        for dt_u, dt_th in ((t_uu, t_ut), (t_ut, t_tt)):
+            d_big = np.cross(dt_u, t_th) + np.cross(t_u, dt_th)
+            dn = (d_big - unit * np.sum(unit * d_big, axis=-1, keepdims=True)) / length
+            dn *= np.sign(h)
+            along = np.sum(t_th * n, axis=-1, keepdims=True)
+            d_along = (
+                np.sum(dt_th * n, axis=-1, keepdims=True) + np.sum(t_th * dn, axis=-1)[..., None]
+            )
+            dr = dt_th - d_along * n - along * dn
+            d_tangents.append((dr - t * np.sum(t * dr, axis=-1, keepdims=True)) / r_len)
+            d_normals.append(dn)
+        return (
+            np.stack([t_u, t_th], axis=-2),
+            np.stack(d_normals, axis=-2),
+            np.stack(d_tangents, axis=-2),
+        )
+
+    def _second(self, u: FloatArray, th: FloatArray) -> tuple[FloatArray, ...]:
+        try:
+            parts = self.second_derivatives(u, th)
+        except Exception as e:
+            name = type(e).__name__
+            raise ValueError(f"second_derivatives: the function raised {name}: {e}") from e
+        if not isinstance(parts, tuple) or len(parts) != 3:
+            raise v.fail(
+                "second_derivatives",
+                "a tuple (f_uu, f_u_theta, f_theta_theta)",
+                type(parts).__name__,
+            )
+        shape = np.broadcast(u, th).shape
+        return tuple(np.broadcast_to(np.asarray(p, dtype=float), shape) for p in parts)
 
     def area_element(self, uv: npt.ArrayLike) -> FloatArray:
         """|t_u × t_θ|, so that dA = area_element du dθ; ``(...)``."""
