@@ -92,6 +92,29 @@ def test_min_friction_brackets_the_force_closure_threshold(rng):
     assert not fgrasp.force_closure(c[np.isinf(mu)], n[np.isinf(mu)], 3.0).any()
 
 
+@pytest.mark.parametrize("m", [3, 5])
+def test_bisections_equal_plain_ones_from_single_grasp_tests(rng, m):
+    """min_friction and first_stable_index against their brute-force twins: the same bisection
+    with one fgrasp.force_closure call per grasp and step, and the first closed value of the
+    whole grid; equal bit for bit."""
+    c, n = random_grasps(rng, 600, m)
+    lo, hi = np.zeros(len(c)), np.full(len(c), 2.0)
+    open_at_max = ~fgrasp.force_closure(c, n, 2.0)
+    for _ in range(30):
+        mid = 0.5 * (lo + hi)
+        closed = np.array([fgrasp.force_closure(ci, ni, x) for ci, ni, x in zip(c, n, mid)])
+        hi, lo = np.where(closed, mid, hi), np.where(closed, lo, mid)
+    plain = np.where(open_at_max, np.inf, hi)
+    plain[fgrasp.force_closure(c, n, 0.0)] = 0.0
+    np.testing.assert_array_equal(fgrasp.min_friction(c, n, mu_max=2.0, tol=2.0 / 2**30), plain)
+    grid = fgrasp.friction_grid()
+    literal = np.full(len(c), len(grid))  # len(grid): never stable on the grid
+    closed = fgrasp.force_closure(c, n, grid)  # (N, K), monotone in mu
+    anywhere = closed.any(axis=1)
+    literal[anywhere] = np.argmax(closed[anywhere], axis=1)
+    np.testing.assert_array_equal(fgrasp.first_stable_index(c, n, grid), literal)
+
+
 def test_bad_arguments_raise_value_error_naming_them(grasps):
     c, n = grasps
     with pytest.raises(ValueError, match="^b"):
