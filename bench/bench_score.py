@@ -2,7 +2,7 @@
 
     python bench/bench_score.py robust [--grasps N] [--population closed|generic]
     python bench/bench_score.py scale [--count N] [--columns q,valid] [--chunk C]
-    python bench/bench_score.py memory [--count N] [--formats npy,npz,npz-compressed,csv]
+    python bench/bench_score.py memory [--count N] [--formats npy,npz,npz-compressed,csv,json]
         [--chunk C] [--compare-with PYTHONPATH]
     python bench/bench_score.py startup [--compare-with PYTHONPATH]
 
@@ -134,7 +134,7 @@ def _blocks(count: int, block: int = 500_000):
 
 
 def write_input(path: Path, fmt: str, count: int) -> None:
-    """``count`` grasps of `write_grasps` as ``fmt`` (npy, npz, npz-compressed, csv)."""
+    """``count`` grasps of `write_grasps` as ``fmt`` (npy, npz, npz-compressed, csv, json)."""
     import zipfile
 
     from fgrasp.scoring.inputs import csv_columns
@@ -150,6 +150,17 @@ def write_input(path: Path, fmt: str, count: int) -> None:
                     np.lib.format.write_array_header_1_0(f, header)
                     for pair in _blocks(count):
                         f.write(np.ascontiguousarray(pair[which]).tobytes())
+    elif fmt == "json":
+        import json
+
+        with open(path, "w") as f:
+            for which, key in enumerate(("contacts", "normals")):
+                f.write(("{" if which == 0 else ", ") + json.dumps(key) + ": [")
+                for k, pair in enumerate(_blocks(count)):
+                    text = json.dumps(pair[which].tolist())[1:-1]
+                    f.write((", " if k else "") + text)
+                f.write("]")
+            f.write("}")
     else:
         with open(path, "w") as f:
             f.write(",".join(csv_columns("contacts", 3)) + "\n")

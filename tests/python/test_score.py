@@ -125,6 +125,35 @@ def test_streamed_readers_read_any_row_range_as_the_whole_file_does(tmp_path):
             source.close()
 
 
+@pytest.mark.parametrize("layout", ["compact", "indent", "spaced", "reordered"])
+def test_the_json_index_finds_every_element_under_any_formatting(tmp_path, layout):
+    """Other keys with strings full of brackets, quotes and backslashes (one across the index's
+    block boundary), nested objects, literals, and any whitespace: the streamed rows are the
+    file's, read in any order."""
+    from fgrasp.scoring.inputs import _JSON_BLOCK
+
+    rng = np.random.default_rng(11)
+    count = 2 * CSV_EVERY + 300
+    c, n = rng.normal(size=(count, 3, 3)), rng.normal(size=(count, 3, 3))
+    tricky = 'a [b] {c} "d" \\ \\" ,:'
+    # a string that ends just past the first block, its escaped quotes on the boundary
+    long = "x" * (_JSON_BLOCK - 40) + '\\"]}' * 10
+    obj = {"note": tricky, "long": long, "meta": {"a": [1, {"b": "]"}], "c": None}}
+    obj.update(contacts=c.tolist(), flag=True, normals=n.tolist(), scale=2.5)
+    if layout == "reordered":
+        obj = dict(reversed(list(obj.items())))
+    kw = {"indent": 2} if layout == "indent" else {}
+    if layout == "spaced":
+        kw = {"separators": (" ,\n ", " :\t")}
+    (tmp_path / "g.json").write_text(json.dumps(obj, **kw))
+    source = open_source(tmp_path / "g.json")
+    assert source.count == count
+    for start, stop in [(0, count), (count - 1, count), (1500, 1600), (3, CSV_EVERY + 3), (0, 1)]:
+        got = source.read(start, stop)
+        np.testing.assert_array_equal(got["contacts"], c[start:stop])
+        np.testing.assert_array_equal(got["normals"], n[start:stop])
+
+
 def test_tangents_and_centres_stream_with_their_grasps(tmp_path, grasps):
     c, n = grasps
     t = np.cross(n, [0.3, 0.5, 0.8])
@@ -153,21 +182,27 @@ def test_streamed_readers_hold_one_chunk_not_the_file(tmp_path):
     table = np.stack([c, n], axis=2).reshape(count, -1)
     header = ",".join(csv_columns("contacts", 3))
     np.savetxt(tmp_path / "g.csv", table, delimiter=",", fmt="%.6g", header=header, comments="")
-    del c, n, table
-    for name in ("g.npz", "gz.npz", "g.csv"):
+    rounded = np.round(table, 6).reshape(count, 3, 2, 3)
+    with open(tmp_path / "g.json", "w") as f:
+        json.dump({"contacts": rounded[:, :, 0].tolist(), "normals": rounded[:, :, 1].tolist()}, f)
+    del c, n, table, rounded
+    for name in ("g.npz", "gz.npz", "g.csv", "g.json"):
+        # JSON's chunk becomes Python lists first (about 2.2 KB a grasp): a tenth of the rows
+        size = 1_500 if name.endswith(".json") else 15_000
         tracemalloc.start()
         try:
             source = open_source(tmp_path / name)
-            rows = source.read(100_000, 115_000)  # 2 MB of values, 3 MB of CSV text
+            rows = source.read(100_000, 100_000 + size)  # 2 MB of values, 3 MB of CSV text
             source.close()
             peak = tracemalloc.get_traced_memory()[1]
         finally:
             tracemalloc.stop()
-        assert source.count == count and rows["contacts"].shape == (15_000, 3, 3)
+        assert source.count == count and rows["contacts"].shape == (size, 3, 3)
         assert (tmp_path / name).stat().st_size > arrays / 2
-        # the chunk's values, read and converted, and a few 1 MiB blocks of file or text
-        chunk = 2 * rows["contacts"].nbytes
-        assert peak < 2 * chunk + 4e6 < arrays / 2.5, (name, peak)
+        # the chunk's values, read and converted (for JSON its lists), and a few blocks of file
+        # or text; parsing the JSON file whole took 2.2 KB a grasp, 330 MB
+        bound = 2_500 * size if size < 15_000 else 2 * 2 * rows["contacts"].nbytes
+        assert peak < bound + 4e6 < arrays / 2.5, (name, peak)
 
 
 @pytest.mark.parametrize("suffix", [".parquet", ".csv", ".npz"])
@@ -388,11 +423,32 @@ def _bad_inputs(tmp_path, cube):
     )
     add(
         "ragged.json",
-        lambda p: p.write_text('{"contacts": [[[0,0,0]], [[1,1]]], "normals": 1}'),
+        lambda p: p.write_text(
+            '{"contacts": [[[0,0,0]], [[1,1]]], "normals": [[[0,0,1]], [[1,0,0]]]}'
+        ),
+        "contacts: expected rows of numbers of shape (1, 3), row 2 is not",
+    )
+    add(
+        "scalar.json",
+        lambda p: p.write_text('{"contacts": [[[0,0,0]]], "normals": 1}'),
+        "normals: expected an array of numbers, got another JSON value",
+    )
+    add(
+        "text.json",
+        lambda p: p.write_text(
+            '{"contacts": [[[0,0,0]], [[0,"a",0]]], "normals": [[[0,0,1]], [[0,0,1]]]}'
+        ),
         "contacts: expected",
     )
     add("list.json", lambda p: p.write_text("[1, 2]"), "expected a JSON object of arrays")
     add("bad.json", lambda p: p.write_text("{"), "expected JSON")
+    add("empty.json", lambda p: p.write_text(""), "the file is empty")
+    add(
+        "cut.json",
+        lambda p: p.write_text('{"contacts": [[[0,0,0]], [[1,1,1]]], "normals": [[[0,0,1]]'),
+        "expected JSON",
+    )
+    add("after.json", lambda p: p.write_text('{"contacts": [], "normals": []} []'), "expected JSON")
     add(
         "ok.npz",
         lambda p: np.savez(p, contacts=c, normals=n),
@@ -449,6 +505,16 @@ def test_a_bad_value_deep_in_a_streamed_file_is_named_by_its_row_in_the_file(tmp
     for chunk in (10_000, 700):
         with pytest.raises(ValueError, match="column 'normal0_y': expected a number, row 5001"):
             fgrasp.score(files["csv"], columns=["valid"], chunk=chunk, progress=False)
+    (tmp_path / "deep.json").write_text(
+        json.dumps({"contacts": c.tolist(), "normals": n.tolist()}).replace(
+            repr(float(n[5555, 1, 2])), "NaN", 1
+        )
+    )
+    for chunk in (10_000, 700):
+        with pytest.raises(
+            ValueError, match="deep.json: normals: expected finite values, row 5555"
+        ):
+            fgrasp.score(tmp_path / "deep.json", columns=["valid"], chunk=chunk, progress=False)
     n[4321, 2, 1] = np.inf
     np.savez_compressed(tmp_path / "inf.npz", contacts=c, normals=n)
     for chunk in (10_000, 700):

@@ -6,8 +6,9 @@ turns raw rows into contacts and normals where the geometry lives (a Dask worker
 ``.npy``, ``.npz`` and ``.csv`` files are read row range by row range, so memory does not grow
 with their length: a ``.npy`` file and an uncompressed ``.npz`` member by offset, a compressed
 ``.npz`` member by decompressing it front to back, a ``.csv`` file through an index of the byte
-offset of every 1024th row. JSON and ACRONYM files are parsed whole. Values are checked as they
-are read; every error names the file and the key, column or row.
+offset of every 1024th row, a ``.json`` object of arrays through an index of where every 1024th
+element of each array starts. ACRONYM files are read whole. Values are checked as they are read;
+every error names the file and the key, column or row.
 """
 
 from __future__ import annotations
@@ -666,29 +667,278 @@ class _MemberStream:
             self.file = None
 
 
-def _from_json(path: str, mode: str, geometry) -> Source:
-    """JSON is parsed whole (the standard library has no streaming parser): a JSON input takes
-    the memory of its text and Python lists, about 1.7 KB per 3-contact grasp (docs/scoring.md)."""
+@dataclass
+class _JsonArray:
+    """A top-level array of a JSON object file: the offsets of every `CSV_EVERY`-th element's
+    start, the number of separators seen, its opening and closing brackets' offsets."""
+
+    open: int
+    marks: list
+    commas: int = 0
+    close: int = -1
+    count: int = 0
+
+
+_DELTA = np.zeros(256, np.int8)
+_DELTA[[ord("["), ord("{")]] = 1
+_DELTA[[ord("]"), ord("}")]] = -1
+_STRUCTURE = np.zeros(256, bool)
+_STRUCTURE[[ord(ch) for ch in '[]{},:"']] = True
+_BLANK = b" \t\r\n"
+_JSON_BLOCK = 1 << 18  # the index pass holds a few arrays of this many entries
+
+
+def _unescaped_quotes(a: np.ndarray, carry: int) -> np.ndarray:
+    """Positions of the quotes of a block that are not escaped: preceded by an even run of
+    backslashes (``carry``: the run that ended the previous block)."""
+    quotes = np.flatnonzero(a == 34)
+    if len(quotes) == 0 or (carry == 0 and not (a == 92).any()):
+        return quotes
+    keep = []
+    for q in quotes:  # only blocks with backslashes: escapes are rare in these files
+        k = q - 1
+        while k >= 0 and a[k] == 92:
+            k -= 1
+        run = q - 1 - k + (carry if k < 0 else 0)
+        if run % 2 == 0:
+            keep.append(q)
+    return np.asarray(keep, dtype=np.intp)
+
+
+def _json_index(path: str) -> tuple[dict[str, _JsonArray], list]:
+    """One pass over a JSON object file, a block at a time: the top-level keys, and for each whose
+    value is an array, where every `CSV_EVERY`-th element starts, how many there are and where it
+    ends. numpy finds the characters outside strings and their bracket depth; only those at the
+    object's own level (its braces, keys, colons, commas, and its values' brackets) go through
+    Python, so the pass costs about as much as reading the file."""
+    arrays: dict[str, _JsonArray] = {}
+    keys: list = []
+    depth, in_string, run = 0, False, 0  # the state where the next block starts
+    state = "start"  # start, key, in-key, colon, value, in-value, next, end
+    key_start, key = 0, None
+    current: _JsonArray | None = None
+    pos = 0
+    with open(path, "rb") as f:
+        while True:
+            block = f.read(_JSON_BLOCK)
+            if not block:
+                break
+            a = np.frombuffer(block, np.uint8)
+            quotes = _unescaped_quotes(a, run if in_string else 0)
+            toggles = np.zeros(len(a), np.uint8)
+            toggles[0] = in_string
+            toggles[quotes[quotes + 1 < len(a)] + 1] ^= 1
+            inside = np.bitwise_xor.accumulate(toggles).view(bool)
+            inside[quotes] = False  # a quote is structural, at the depth around its string
+            in_string = bool((len(quotes) + in_string) % 2)
+            stripped = len(block) - len(block.rstrip(b"\\"))
+            run = stripped if stripped < len(block) else run + stripped
+            where = np.flatnonzero(_STRUCTURE[a] & ~inside)
+            chars = a[where]
+            step = _DELTA[chars]
+            after = depth + np.cumsum(step, dtype=np.int32)
+            before = after - step
+            if len(after):
+                depth = int(after[-1])
+            if (after < 0).any():
+                raise _bad(path, "expected JSON (a closing bracket without its opening one)")
+            separators = where[(chars == 44) & (before == 2)] + pos
+            level = np.flatnonzero((before <= 1) | (after <= 1))
+            lo = 0
+            for t in level:
+                i = pos + int(where[t])
+                if current is not None:  # the open array's separators up to this event
+                    lo = _count_separators(current, separators, lo, i)
+                ch, b0 = chr(chars[t]), int(before[t])
+                if state == "start":
+                    if ch != "{" or b0 != 0:
+                        raise _bad(path, "expected a JSON object of arrays")
+                    state = "key"
+                elif b0 == 1 and ch == "}" and state in ("key", "value", "next"):
+                    state = "end"
+                elif state == "end":
+                    raise _bad(path, "expected JSON (text after the object)")
+                elif state == "key" and ch == '"':
+                    state, key_start = "in-key", i + 1
+                elif state == "in-key" and ch == '"':
+                    key = _json_key(path, key_start, i)
+                    keys.append(key)
+                    state = "colon"
+                elif state == "colon" and ch == ":":
+                    state = "value"
+                elif state == "value" and ch == "[" and b0 == 1:
+                    current = arrays[key] = _JsonArray(open=i, marks=[i + 1])
+                    lo = int(np.searchsorted(separators, i))
+                    state = "in-value"
+                elif state == "value" and ch in '{"' and b0 == 1:
+                    state = "in-value"  # an object or a string: not an array, skipped
+                elif state == "in-value" and int(after[t]) == 1 and ch in "]}":
+                    if current is not None:
+                        current.close = i
+                        current.count = current.commas + _nonblank(path, current.open + 1, i)
+                        current = None
+                    state = "next"
+                elif state == "in-value" and b0 == 1 and ch == '"':
+                    state = "next"  # the end of a string value
+                elif state in ("value", "in-value", "next") and ch == "," and b0 == 1:
+                    state = "key"
+                elif b0 >= 1 and state == "in-value":
+                    continue
+                else:
+                    raise _bad(path, f"expected JSON (unexpected {ch!r} at byte {i})")
+            if current is not None:
+                _count_separators(current, separators, lo, pos + len(a))
+            pos += len(a)
+    if state != "end" or depth != 0:
+        raise _bad(path, "expected JSON (the file ends inside the object)")
+    return arrays, keys
+
+
+def _count_separators(array: _JsonArray, separators: np.ndarray, lo: int, hi: int) -> int:
+    """Adds the separators of ``array`` at offsets below ``hi`` (from index ``lo`` of the block's
+    sorted separators on), marking every `CSV_EVERY`-th element's start; returns the next index."""
+    stop = max(lo, int(np.searchsorted(separators, hi)))
+    chosen = separators[lo:stop]
+    number = array.commas + 1 + np.arange(len(chosen))  # element `number` starts after it
+    array.marks.extend((chosen[number % CSV_EVERY == 0] + 1).tolist())
+    array.commas += len(chosen)
+    return stop
+
+
+def _json_key(path: str, start: int, stop: int) -> str:
+    with open(path, "rb") as f:
+        f.seek(start)
+        raw = f.read(stop - start)
     try:
-        with open(path) as f:
-            data = json.load(f)
+        return json.loads(b'"' + raw + b'"')
     except (json.JSONDecodeError, UnicodeDecodeError) as e:
-        raise _bad(path, f"expected JSON ({e})") from None
-    if not isinstance(data, dict):
-        raise _bad(path, f"expected a JSON object of arrays, got a {type(data).__name__}")
+        raise _bad(path, f"expected JSON (a key at byte {start}: {e})") from None
+
+
+def _nonblank(path: str, start: int, stop: int) -> int:
+    """1 if bytes [start, stop) hold anything but whitespace (an array's only element), else 0."""
+    with open(path, "rb") as f:
+        f.seek(start)
+        left = stop - start
+        while left > 0:
+            chunk = f.read(min(_BLOCK, left))
+            if not chunk:
+                break
+            if chunk.strip(_BLANK):
+                return 1
+            left -= len(chunk)
+    return 0
+
+
+def _from_json(path: str, mode: str, geometry) -> Source:
+    """A JSON object of arrays, read row range by row range: one pass indexes where every
+    `CSV_EVERY`-th element of each top-level array starts (`_json_index`); a chunk is then the
+    text of its elements, parsed by `json.loads`."""
+    arrays, keys = _json_index(path)
 
     def column(key: str) -> _Column:
-        try:
-            raw = np.asarray(data.pop(key))  # the lists go as soon as the array exists
-        except (TypeError, ValueError) as e:
-            raise _bad(path, f"{key}: expected an array of numbers ({e})") from None
-        if raw.dtype == object:
-            raise _bad(
-                path, f"{key}: expected a rectangular array of numbers, rows of different lengths"
-            )
-        return _Column(raw.shape, raw.dtype, lambda a, b: raw[a:b])
+        if key not in arrays:
+            raise _bad(path, f"{key}: expected an array of numbers, got another JSON value")
+        array = arrays[key]
+        last: dict[int, int] = {}  # the offset where the previous read ended
 
-    return _from_mapping(path, list(data), column, mode, geometry, "JSON")
+        def offset(row: int) -> int:
+            """The offset of element ``row``'s first byte (or of the closing bracket)."""
+            if row == array.count:
+                return array.close
+            if row in last:
+                return last[row]
+            start, skip = array.marks[row // CSV_EVERY], row % CSV_EVERY
+            return _skip_elements(path, key, start, skip, array.close)
+
+        def rows(start: int, stop: int) -> np.ndarray:
+            lo, hi = offset(start), offset(stop)
+            last.clear()
+            last[stop] = hi
+            with open(path, "rb") as f:
+                f.seek(lo)
+                text = f.read(hi - lo).rstrip(_BLANK).rstrip(b",")
+            try:
+                values = json.loads(b"[" + text + b"]")
+            except (json.JSONDecodeError, UnicodeDecodeError) as e:
+                raise _bad(
+                    path, f"{key}: expected JSON numbers, rows {start + 1}-{stop}: {e}"
+                ) from None
+            return _json_rows(path, key, values, start, inner)
+
+        if array.count == 0:
+            return _Column((0,), np.dtype(float), lambda a, b: np.zeros((0,)))
+        first = json.loads(b"[" + _element_text(path, key, array) + b"]")[0]
+        try:
+            inner = np.asarray(first, dtype=float).shape
+        except (TypeError, ValueError):  # ragged, or not numbers
+            raise _bad(
+                path, f"{key}: expected a rectangular array of numbers, row 1 is not"
+            ) from None
+        # true and false stay bool, which the shape checks reject as not numbers
+        return _Column((array.count,) + inner, np.asarray(first).dtype, rows)
+
+    return _from_mapping(path, keys, column, mode, geometry, "JSON")
+
+
+def _element_text(path: str, key: str, array: _JsonArray) -> bytes:
+    """The text of an array's first element (enough to learn its shape and type)."""
+    if array.count == 1:
+        stop = array.close
+    else:
+        stop = _skip_elements(path, key, array.open + 1, 1, array.close)
+    with open(path, "rb") as f:
+        f.seek(array.open + 1)
+        return f.read(stop - array.open - 1).rstrip(_BLANK).rstrip(b",")
+
+
+def _skip_elements(path: str, key: str, start: int, skip: int, close: int) -> int:
+    """The offset of the element ``skip`` elements after the one starting at ``start`` (its
+    first byte after the separating comma), found by tracking the bracket depth of the bytes in
+    between; elements hold numbers only, so no strings need skipping."""
+    pos, depth = start, 0
+    with open(path, "rb") as f:
+        f.seek(start)
+        while skip:
+            block = f.read(min(_BLOCK, close - pos))
+            if not block:
+                raise _bad(path, f"{key}: the file ended early (changed while read?)")
+            a = np.frombuffer(block, np.uint8)
+            if (a == 34).any():
+                raise _bad(path, f"{key}: expected an array of numbers, it holds a string")
+            marks = np.flatnonzero(_STRUCTURE[a])
+            chars = a[marks]
+            after = depth + np.cumsum(_DELTA[chars])
+            before = after - _DELTA[chars]
+            commas = marks[(chars == 44) & (before == 0)]
+            if len(commas) >= skip:
+                return pos + int(commas[skip - 1]) + 1
+            skip -= len(commas)
+            depth = int(after[-1]) if len(after) else depth
+            pos += len(a)
+    return pos
+
+
+def _json_rows(path: str, key: str, values: list, start: int, inner: tuple) -> np.ndarray:
+    """Rows parsed from JSON as one array, each of shape ``inner``, or ValueError naming the
+    first row that is not."""
+    try:
+        out = np.asarray(values, dtype=float)
+        if out.shape[1:] == inner:
+            return out
+    except (TypeError, ValueError):
+        pass
+    for r, value in enumerate(values):
+        try:
+            ok = np.asarray(value, dtype=float).shape == inner
+        except (TypeError, ValueError):
+            ok = False
+        if not ok:
+            raise _bad(
+                path,
+                f"{key}: expected rows of numbers of shape {inner}, row {start + r + 1} is not",
+            )
+    raise _bad(path, f"{key}: expected rows of numbers of shape {inner}")
 
 
 def _from_acronym(path: str, mesh, gripper, mesh_root) -> Source:

@@ -284,8 +284,8 @@ def score(
     edges, torque_scale, method, **contact_model
         Passed to every quality function.
     chunk : int
-        Grasps per chunk: memory grows with it, not with the input (.npy, .npz and .csv
-        inputs are read chunk by chunk; JSON is parsed whole, see docs/scoring.md).
+        Grasps per chunk: memory grows with it, not with the input (.npy, .npz, .csv and .json
+        inputs are read chunk by chunk, ACRONYM files whole; see docs/scoring.md).
     threads : int, optional
         OpenMP threads per chunk (default: all cores; 1 per task on Dask).
     scheduler : str or distributed.Client, optional
