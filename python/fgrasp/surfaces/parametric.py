@@ -270,9 +270,10 @@ class Surface(ParameterDomain):
 
         The points' are exact, ``(t_u, t_θ)``. With ``second_derivatives`` (the built-in
         surfaces have them) the normals' and cone tangents' are exact too, from the second
-        derivatives of c (`_frame_second_derivatives`); otherwise they are central differences
-        (step ``FRAME_STEP`` = 1e-5) of the frame built from the radius function's first
-        derivatives (error about 1e-10).
+        derivatives of c (``docs/algorithms/gradients.md``); otherwise they are central
+        differences (step ``FRAME_STEP`` = 1e-5) of the frame built from the radius function's
+        first derivatives, off by up to about 1e-6 of the largest derivative where the surface
+        bends sharply (the jar's lip) and far less elsewhere.
         """
         uv = np.asarray(uv, dtype=float)
         if self.second_derivatives is not None:
