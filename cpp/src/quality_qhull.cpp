@@ -1,6 +1,8 @@
 // The only file that talks to qhull.
 #include <cmath>
+#include <csetjmp>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "affine_hull.hpp"
@@ -69,23 +71,47 @@ struct Frame {
   }
 };
 
+/// The merges one qhull run may make on `points` wrench points before it is given up. qhull's
+/// merging has no bound of its own: on some clusters of nearly equal wrenches its flipped-facet
+/// merges cycle forever (seven contacts, four at one point, mu = 1e-9:
+/// tests/cpp/test_degenerate.cpp). Finished runs on the fuzz families make at most 132 merges per
+/// point and 43 516 in all (docs/algorithms/fast-quality.md); a cycling run makes about 130 000 a
+/// second.
+long qhull_merge_budget(long points) { return 100'000 + 1'000 * points; }
+
 // One qhT per call: libqhull_r is reentrant when each thread owns its qhT.
+//
+// A run's error stream is its own: it discards what qhull writes, and it ends the run when
+// the merge budget is spent. qhull's trace option "TMn" turns tracing on at the n-th merge, so
+// the first trace line reaches the stream while qhull is still inside its merge loop; from there
+// the stream leaves through qhull's own error exit (the longjmp to qh.errexit that qh_new_qhull
+// set up, with only C frames of qhull and stdio in between). What qhull allocated is freed by
+// qh_freeqhull as after any qhull error.
 class QhullRun {
  public:
-  QhullRun() { qh_zero(&qh_, qhull_sink()); }
+  QhullRun() : err_(open_stream()) { qh_zero(&qh_, err_); }
   ~QhullRun() {
     int curlong = 0, totlong = 0;
+    stopped_ = true;  // the stream takes qh_freeqhull's and fclose's writes silently
     qh_freeqhull(&qh_, !qh_ALL);
     qh_memfreeshort(&qh_, &curlong, &totlong);
+    if (err_ != qhull_sink()) std::fclose(err_);
   }
   QhullRun(const QhullRun&) = delete;
   QhullRun& operator=(const QhullRun&) = delete;
 
-  /// Runs qhull on `points` (n x 6, row-major); returns qhull's exit code.
+  /// Runs qhull on `points` (n x 6, row-major) within the merge budget; returns qhull's exit
+  /// code (qh_ERRqhull when the budget ran out).
   int run(std::vector<double>& points, const char* options) {
-    return qh_new_qhull(&qh_, 6, static_cast<int>(points.size() / 6), points.data(), False,
-                        const_cast<char*>(options), nullptr, qhull_sink());
+    const long count = static_cast<long>(points.size() / 6);
+    std::string flags = options;
+    if (err_ != qhull_sink()) flags += " TM" + std::to_string(qhull_merge_budget(count));
+    return qh_new_qhull(&qh_, 6, static_cast<int>(count), points.data(), False, flags.data(),
+                        nullptr, err_);
   }
+
+  /// Whether the last run was ended by its merge budget.
+  bool out_of_budget() const { return out_of_budget_; }
 
   /// min over facets of lambda_j = -offset_j (qhull's facets satisfy <v, x> + offset <= 0), in
   /// the wrench space `frame` maps back to. `plane` (if any) gets that facet's unit outward
@@ -120,7 +146,34 @@ class QhullRun {
   }
 
  private:
+  FILE* open_stream() {
+#ifdef __GLIBC__
+    cookie_io_functions_t io{};
+    io.write = &QhullRun::on_write;
+    if (FILE* f = fopencookie(this, "w", io)) {
+      std::setvbuf(f, nullptr, _IONBF, 0);  // every line reaches on_write as it is written
+      return f;
+    }
+#endif
+    return qhull_sink();  // no budget: runs on other C libraries are unbounded, as before
+  }
+
+#ifdef __GLIBC__
+  static ssize_t on_write(void* cookie, const char*, size_t size) {
+    auto* self = static_cast<QhullRun*>(cookie);
+    // Tracing is on only past the budget ("TMn"; no other trace option is given).
+    if (!self->stopped_ && self->qh_.IStracing > 0) {
+      self->stopped_ = self->out_of_budget_ = true;
+      std::longjmp(self->qh_.errexit, qh_ERRqhull);
+    }
+    return static_cast<ssize_t>(size);
+  }
+#endif
+
   qhT qh_;
+  FILE* err_;
+  bool stopped_ = false;
+  bool out_of_budget_ = false;
 };
 
 }  // namespace

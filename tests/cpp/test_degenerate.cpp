@@ -584,3 +584,44 @@ TEST_CASE("repeated contacts at tiny mu: Q^ is invariant under rigid motions and
       CHECK(evaluate(wo, method, Want::Signed).signed_quality == Approx(expected).epsilon(1e-6));
   }
 }
+
+TEST_CASE("a grasp whose merges cycle in qhull ends within the merge budget with the hull's Q^") {
+  // Seven contacts, four at one point, 10 edges, mu = 1e-9 (the soak's batch 103, moved): qhull's
+  // merged defaults and "Q12" cycle forever in qh_flippedmerges on these 70 points; "C-0" builds
+  // the hull. The grasp before the rigid motion gives the same -0.225463050 through "qhull".
+  Grasp g;
+  g.contacts.resize(7, 3);
+  g.normals.resize(7, 3);
+  Points3 t(7, 3);
+  g.contacts << -0.7167254152512439, -1.334692965192278, 2.73534152324809,  //
+      -0.7167254152512439, -1.334692965192278, 2.73534152324809,            //
+      -0.7167254152512439, -1.334692965192278, 2.73534152324809,            //
+      -0.7167254152512439, -1.334692965192278, 2.73534152324809,            //
+      0.15687021224832942, -1.258216264352718, 0.16739295472665505,         //
+      0.5612721357633768, -0.4177979629913713, 1.791543050445132,           //
+      -1.0174007380799637, -2.149079453601656, 0.9268801006402285;
+  g.normals << 0.8069938597047006, -0.3849588385773698, -0.4478477453332466,  //
+      0.12497849733159251, -0.47424011035243974, -0.8714795998402044,         //
+      0.6440512805731161, 0.6353579966856748, -0.42604948543531357,           //
+      0.17460587118175583, 0.7251056097592964, 0.6661341039493919,            //
+      0.34297319208482674, 0.9209137033090018, -0.18516841136879794,          //
+      0.6379292267548619, -0.6481092408110556, 0.41593354472470884,           //
+      -0.08499428470591873, -0.9899647962822387, 0.11289673905474396;
+  t << 0.4063826602873211, -0.1882581826012616, 0.8940984230505442,  //
+      -0.6975186188776817, -0.666656396432688, 0.2627489779511117,   //
+      0.414537771716575, 0.178211458076696, 0.8924119631820469,      //
+      0.059352920346310505, 0.6675455799270549, -0.742199521399884,  //
+      -0.7759471727228896, 0.3888530164105521, 0.4966883497443531,   //
+      0.7523258876393859, 0.4091363336344879, -0.516346026698898,    //
+      0.26765705261156175, 0.08645710641045683, 0.9596274646645032;
+  g.tangents = t;
+  g.center << -0.8892542697929601, -1.0592517173879057, 1.069855012326436;
+  const Wrenches w = wrench_points(g, 1e-9, WrenchOptions{10, 1.0});
+  const ContactLayout layout{g.contacts.data(), 7, 10};
+  const QualityResult ref = evaluate(w, Method::Qhull, Want::Signed);
+  CHECK(ref.status == HullStatus::Retried);
+  CHECK(ref.signed_quality == Approx(-0.225463050).margin(1e-8));
+  for (Method method : {Method::Auto, Method::Fast})
+    CHECK(evaluate(w, method, Want::Signed, layout).signed_quality ==
+          Approx(ref.signed_quality).margin(1e-9));
+}
