@@ -2,15 +2,17 @@
 thousands of grasps, in batches.
 
     python bench/soak_quality.py --grasps 200000 [--first-batch B] [--state SHARD.json]
-        [--qhull-every 10] [--threads 2] [--seed 0]
+        [--qhull-every 10] [--threads 2] [--seed 0] [--batch-timeout 600]
     python bench/soak_quality.py --merge SHARD.json [SHARD.json ...]
 
 Every batch is 1000 grasps of one family, contact count and cone size (tests/python/
 grasp_families.py) at all nine friction values. Checked per batch: auto and fast agree on Q^
 (qhull too on every --qhull-every-th batch); force closure is Q > 0; Q = max(Q^, 0); Q is
 non-decreasing in mu; flat sets give the reference -dist(0, aff W); a permutation of the
-contacts and a rigid motion change nothing; 1 and 2 threads give the same bits. Prints the
-throughput and every finding (at most 5 examples per invariant); exits 1 if there is one.
+contacts and a rigid motion change nothing; 1 and 2 threads give the same bits; the batch ends
+within --batch-timeout seconds (it runs in a worker process, which is killed and replaced when it
+does not: a stall is a finding, not the end of the soak). Prints the throughput and every finding
+(at most 5 examples per invariant); exits 1 if there is one.
 
 Batch b draws from its own generator (seed, b), so a soak is sharded by batch range: shards run
 on different machines or days (`--first-batch`) cover disjoint grasps, and `--merge` adds their
@@ -23,11 +25,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
 import os
 import platform
 import signal
 import sys
 import time
+import traceback
 from collections import defaultdict
 from dataclasses import replace
 from pathlib import Path
@@ -50,6 +54,7 @@ INVARIANTS = (
     "permutation invariance",
     "rigid-motion invariance",
     "1 thread = 2 threads (bits)",
+    "batch ends within the timeout",
 )
 
 
@@ -144,6 +149,52 @@ def soak_batch(
     return (evaluations + 3) * BATCH * len(mus)
 
 
+def run_batch(seed: int, b: int, qhull_every: int, threads: int) -> tuple[dict, int]:
+    """Batch b of the soak seeded `seed`, in a worker process: its tally and evaluations."""
+    tally = Tally()
+    rng = np.random.default_rng([seed, b])
+    family = FAMILIES[b % len(FAMILIES)]
+    evaluations = soak_batch(tally, rng, family, b % qhull_every == 0, threads)
+    return tally.to_json(), evaluations
+
+
+class Worker:
+    """A spawned process that runs batches, so that a stalled one can be killed and replaced."""
+
+    def __init__(self) -> None:
+        context = multiprocessing.get_context("spawn")
+        self.conn, child = context.Pipe()
+        self.process = context.Process(target=_serve, args=(child,), daemon=True)
+        self.process.start()
+
+    def run(self, args: tuple, timeout: float) -> tuple[dict, int] | None:
+        """run_batch(*args) in the worker, or None when it takes longer than `timeout` s."""
+        self.conn.send(args)
+        if not self.conn.poll(timeout):
+            return None
+        ok, value = self.conn.recv()
+        if not ok:
+            raise RuntimeError(f"batch {args[1]} failed in the worker:\n{value}")
+        return value
+
+    def kill(self) -> None:
+        self.process.kill()
+        self.process.join()
+
+
+def _serve(conn) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when a soak stops
+    while True:
+        try:
+            args = conn.recv()
+        except EOFError:
+            return
+        try:
+            conn.send((True, run_batch(*args)))
+        except Exception:
+            conn.send((False, traceback.format_exc()))
+
+
 def report(tally: Tally, grasps: int, evaluations: int, elapsed: float, threads) -> None:
     print(
         f"machine: {platform.machine()}, {os.cpu_count()} cores; threads {threads}; "
@@ -180,13 +231,14 @@ def main() -> int:
     ap.add_argument("--qhull-every", type=int, default=10)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--batch-timeout", type=float, default=600.0, help="seconds per batch")
     a = ap.parse_args()
     if a.merge:
         tally, grasps, evaluations, elapsed = Tally(), 0, 0, 0.0
         for path in a.merge:
             d = json.loads(path.read_text())
             tally.add_json(d["tally"])
-            grasps += d["batches_done"] * BATCH
+            grasps += (d["batches_done"] - d.get("stalled", 0)) * BATCH
             evaluations += d["evaluations"]
             elapsed += d["seconds"]
             print(f"{path}: batches {d['first_batch']}..{d['first_batch'] + d['batches_done'] - 1}")
@@ -194,7 +246,7 @@ def main() -> int:
         return 1 if sum(tally.violations.values()) else 0
     batches = (a.grasps + BATCH - 1) // BATCH
     tally = Tally()
-    done, evaluations, elapsed = 0, 0, 0.0
+    done, stalls, evaluations, elapsed = 0, 0, 0, 0.0
     settings = {"seed": a.seed, "first_batch": a.first_batch, "qhull_every": a.qhull_every}
     if a.state and a.state.exists():
         d = json.loads(a.state.read_text())
@@ -202,17 +254,32 @@ def main() -> int:
             sys.exit(f"{a.state}: a shard of other settings ({ {k: d[k] for k in settings} })")
         tally.add_json(d["tally"])
         done, evaluations, elapsed = d["batches_done"], d["evaluations"], d["seconds"]
+        stalls = d.get("stalled", 0)
         print(f"{a.state}: continuing after {done} batches", flush=True)
     start = time.perf_counter() - elapsed
     signal.signal(signal.SIGTERM, _interrupt)  # a killed shard reports what it finished
+    worker = Worker()
     try:
         for b in range(a.first_batch + done, a.first_batch + batches):
-            rng = np.random.default_rng([a.seed, b])
-            family = FAMILIES[b % len(FAMILIES)]
-            evaluations += soak_batch(tally, rng, family, b % a.qhull_every == 0, a.threads)
+            outcome = worker.run((a.seed, b, a.qhull_every, a.threads), a.batch_timeout)
+            stalled = outcome is None
+            if stalled:
+                worker.kill()
+                worker = Worker()
+                print(f"  batch {b} stalled past {a.batch_timeout:.0f} s: killed", flush=True)
+            else:
+                tally.add_json(outcome[0])
+                evaluations += outcome[1]
+            name = INVARIANTS[-1]
+            tally.checked[name] += 1
+            tally.violations[name] += stalled
+            stalls += stalled
+            if stalled and len(tally.examples[name]) < 5:
+                tally.examples[name].append((FAMILIES[b % len(FAMILIES)], b, a.batch_timeout))
             done += 1
             if a.state:
-                state = {**settings, "batches_done": done, "evaluations": evaluations}
+                state = {**settings, "batches_done": done, "stalled": stalls}
+                state["evaluations"] = evaluations
                 state.update(seconds=time.perf_counter() - start, tally=tally.to_json())
                 _write_state(a.state, state)
             if done % 20 == 0:
@@ -220,7 +287,9 @@ def main() -> int:
                 print(f"  {done}/{batches} batches, {seconds:.0f} s", flush=True)
     except KeyboardInterrupt:
         print(f"interrupted: {done} batches finished", flush=True)
-    report(tally, done * BATCH, evaluations, time.perf_counter() - start, a.threads)
+    finally:
+        worker.kill()
+    report(tally, (done - stalls) * BATCH, evaluations, time.perf_counter() - start, a.threads)
     return 1 if sum(tally.violations.values()) else 0
 
 
