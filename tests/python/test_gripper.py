@@ -11,13 +11,24 @@ from fgrasp.mesh import Mesh
 from test_mesh import box, uv_sphere
 
 
+def _turning_x_to(axis: np.ndarray) -> np.ndarray:
+    """The rotation matrix that takes the x axis to the unit vector ``axis`` about their common
+    normal (scipy's align_vectors warns on one vector pair before 1.11)."""
+    x = np.array([1.0, 0.0, 0.0])
+    normal = np.cross(x, axis)
+    sine, cosine = np.linalg.norm(normal), float(x @ axis)
+    if sine < 1e-12:
+        return np.eye(3) if cosine > 0 else np.diag([-1.0, -1.0, 1.0])
+    return Rotation.from_rotvec(normal / sine * np.arctan2(sine, cosine)).as_matrix()
+
+
 def _frames(rng, count: int, closing_axis: np.ndarray) -> np.ndarray:
     """Grasp frames whose x axis (the Franka hand's closing axis) is ``closing_axis``, turned
     about it at random, centred at random points."""
     poses = np.tile(np.eye(4), (count, 1, 1))
+    base = _turning_x_to(closing_axis)
     for i in range(count):
         spin = Rotation.from_rotvec(closing_axis * rng.uniform(0, 2 * np.pi)).as_matrix()
-        base = Rotation.align_vectors([closing_axis], [[1.0, 0.0, 0.0]])[0].as_matrix()
         poses[i, :3, :3] = spin @ base
     return poses
 
