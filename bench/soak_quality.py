@@ -238,7 +238,8 @@ def main() -> int:
         for path in a.merge:
             d = json.loads(path.read_text())
             tally.add_json(d["tally"])
-            grasps += (d["batches_done"] - d.get("stalled", 0)) * BATCH
+            stalled = d["tally"]["violations"].get(INVARIANTS[-1], 0)
+            grasps += (d["batches_done"] - stalled) * BATCH
             evaluations += d["evaluations"]
             elapsed += d["seconds"]
             print(f"{path}: batches {d['first_batch']}..{d['first_batch'] + d['batches_done'] - 1}")
@@ -246,7 +247,7 @@ def main() -> int:
         return 1 if sum(tally.violations.values()) else 0
     batches = (a.grasps + BATCH - 1) // BATCH
     tally = Tally()
-    done, stalls, evaluations, elapsed = 0, 0, 0, 0.0
+    done, evaluations, elapsed = 0, 0, 0.0
     settings = {"seed": a.seed, "first_batch": a.first_batch, "qhull_every": a.qhull_every}
     if a.state and a.state.exists():
         d = json.loads(a.state.read_text())
@@ -254,7 +255,6 @@ def main() -> int:
             sys.exit(f"{a.state}: a shard of other settings ({ {k: d[k] for k in settings} })")
         tally.add_json(d["tally"])
         done, evaluations, elapsed = d["batches_done"], d["evaluations"], d["seconds"]
-        stalls = d.get("stalled", 0)
         print(f"{a.state}: continuing after {done} batches", flush=True)
     start = time.perf_counter() - elapsed
     signal.signal(signal.SIGTERM, _interrupt)  # a killed shard reports what it finished
@@ -273,13 +273,11 @@ def main() -> int:
             name = INVARIANTS[-1]
             tally.checked[name] += 1
             tally.violations[name] += stalled
-            stalls += stalled
             if stalled and len(tally.examples[name]) < 5:
                 tally.examples[name].append((FAMILIES[b % len(FAMILIES)], b, a.batch_timeout))
             done += 1
             if a.state:
-                state = {**settings, "batches_done": done, "stalled": stalls}
-                state["evaluations"] = evaluations
+                state = {**settings, "batches_done": done, "evaluations": evaluations}
                 state.update(seconds=time.perf_counter() - start, tally=tally.to_json())
                 _write_state(a.state, state)
             if done % 20 == 0:
@@ -289,6 +287,7 @@ def main() -> int:
         print(f"interrupted: {done} batches finished", flush=True)
     finally:
         worker.kill()
+    stalls = tally.violations[INVARIANTS[-1]]
     report(tally, (done - stalls) * BATCH, evaluations, time.perf_counter() - start, a.threads)
     return 1 if sum(tally.violations.values()) else 0
 

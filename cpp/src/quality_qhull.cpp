@@ -110,9 +110,6 @@ class QhullRun {
                         nullptr, err_);
   }
 
-  /// Whether the last run was ended by its merge budget.
-  bool out_of_budget() const { return out_of_budget_; }
-
   /// min over facets of lambda_j = -offset_j (qhull's facets satisfy <v, x> + offset <= 0), in
   /// the wrench space `frame` maps back to. `plane` (if any) gets that facet's unit outward
   /// normal and the runner-up offset.
@@ -163,7 +160,7 @@ class QhullRun {
     auto* self = static_cast<QhullRun*>(cookie);
     // Tracing is on only past the budget ("TMn"; no other trace option is given).
     if (!self->stopped_ && self->qh_.IStracing > 0) {
-      self->stopped_ = self->out_of_budget_ = true;
+      self->stopped_ = true;
       std::longjmp(self->qh_.errexit, qh_ERRqhull);
     }
     return static_cast<ssize_t>(size);
@@ -173,7 +170,6 @@ class QhullRun {
   qhT qh_;
   FILE* err_;
   bool stopped_ = false;
-  bool out_of_budget_ = false;
 };
 
 }  // namespace
