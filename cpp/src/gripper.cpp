@@ -276,8 +276,6 @@ PadContacts pad_contacts(const Mesh& mesh, const Eigen::Ref<const Poses>& poses,
   out.width.setConstant(n, kNaN);
   out.touch_faces.setConstant(2 * n, -1);
   out.touch_barycentric.setConstant(2 * n, 3, kNaN);
-  FaceIndices surface_faces = FaceIndices::Constant(2 * n, -1);
-  Points3 surface_bary = Points3::Zero(2 * n, 3);
   const detail::Bvh& tree = mesh.tree();
   const Points3& vertices = mesh.vertices();
   const Triangles& faces = mesh.faces();
@@ -329,25 +327,12 @@ PadContacts pad_contacts(const Mesh& mesh, const Eigen::Ref<const Poses>& poses,
         out.normals.row(row) = normal[pad].transpose();
         out.touch_faces[row] = sweep[pad].face;
         out.touch_barycentric.row(row) = sweep[pad].bary.transpose();
-        surface_faces[row] = face[pad];
-        surface_bary.row(row) = bary[pad].transpose();
+        // The smooth normal at the contact, inward.
+        const Vec3 smooth = -mesh.normal_at(face[pad], bary[pad], true);
+        out.surface_normals.row(row) = smooth.transpose();
+        if (rule != PadRule::flush) out.normals.row(row) = smooth.transpose();
       }
     }
-  }
-  // Smooth normals at the contacts, for the valid rows only (the others keep NaN).
-  std::vector<Index> rows;
-  for (Index r = 0; r < 2 * n; ++r)
-    if (surface_faces[r] >= 0) rows.push_back(r);
-  FaceIndices f(rows.size());
-  Points3 b(rows.size(), 3);
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    f[k] = surface_faces[rows[k]];
-    b.row(k) = surface_bary.row(rows[k]);
-  }
-  const Points3 smooth = mesh.normals_at(f, b, true);
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    out.surface_normals.row(rows[k]) = -smooth.row(k);
-    if (rule != PadRule::flush) out.normals.row(rows[k]) = -smooth.row(k);
   }
   return out;
 }

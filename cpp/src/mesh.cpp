@@ -69,6 +69,12 @@ void check_rows(Index rows, Index expected, const char* name, const char* of) {
                                 std::to_string(expected) + " " + of);
 }
 
+// Barycentric coordinates within the tolerance of the simplex, clamped onto it.
+Vec3 normalized_barycentric(const Vec3& x) {
+  const Vec3 y = x.cwiseMax(0.0);
+  return y / y.sum();
+}
+
 Vec3 unit_or(const Vec3& v, const Vec3& fallback) {
   const double n = v.norm();
   return n > 0 ? Vec3(v / n) : fallback;
@@ -183,14 +189,15 @@ Points3 Mesh::Data::locations(const Eigen::Ref<const FaceIndices>& faces,
                                   std::to_string(faces[i]) + ", out of range for " +
                                   std::to_string(nf) + " faces");
     const Vec3 x = barycentric.row(i).transpose();
-    const std::string where = "barycentric: row " + std::to_string(i) + " " + row_text(x.data());
-    if (!x.allFinite()) throw std::invalid_argument(where + " is not finite");
-    if (x.minCoeff() < -kBarycentricTol)
-      throw std::invalid_argument(where + " has a negative coordinate");
-    if (std::abs(x.sum() - 1.0) > kBarycentricTol)
-      throw std::invalid_argument(where + " does not sum to 1");
-    const Vec3 y = x.cwiseMax(0.0);
-    b.row(i) = (y / y.sum()).transpose();
+    // The message is built only on failure: formatting every row cost more than the lookup.
+    auto fail = [&](const char* what) {
+      return std::invalid_argument("barycentric: row " + std::to_string(i) + " " +
+                                   row_text(x.data()) + what);
+    };
+    if (!x.allFinite()) throw fail(" is not finite");
+    if (x.minCoeff() < -kBarycentricTol) throw fail(" has a negative coordinate");
+    if (std::abs(x.sum() - 1.0) > kBarycentricTol) throw fail(" does not sum to 1");
+    b.row(i) = normalized_barycentric(x).transpose();
   }
   return b;
 }
@@ -257,20 +264,21 @@ Eigen::Matrix<double, 2, 3, Eigen::RowMajor> Mesh::bounds() const {
 Points3 Mesh::normals_at(const Eigen::Ref<const FaceIndices>& faces,
                          const Eigen::Ref<const Points3>& barycentric, bool smooth) const {
   const Data& d = *data_;
-  const Points3 b = d.locations(faces, barycentric);
+  d.locations(faces, barycentric);  // the checks; normal_at clamps as locations does
   Points3 out(faces.rows(), 3);
-  for (Index i = 0; i < faces.rows(); ++i) {
-    const FaceIndex f = faces[i];
-    const Vec3 n = d.face_normals.row(f).transpose();
-    if (!smooth) {
-      out.row(i) = n.transpose();
-      continue;
-    }
-    Vec3 s = Vec3::Zero();
-    for (int k = 0; k < 3; ++k) s += b(i, k) * d.vertex_normals.row(d.mesh.faces(f, k)).transpose();
-    out.row(i) = unit_or(s, n).transpose();
-  }
+  for (Index i = 0; i < faces.rows(); ++i)
+    out.row(i) = normal_at(faces[i], barycentric.row(i).transpose(), smooth).transpose();
   return out;
+}
+
+Vec3 Mesh::normal_at(FaceIndex face, const Vec3& barycentric, bool smooth) const {
+  const Data& d = *data_;
+  const Vec3 n = d.face_normals.row(face).transpose();
+  if (!smooth) return n;
+  const Vec3 b = normalized_barycentric(barycentric);
+  Vec3 s = Vec3::Zero();
+  for (int k = 0; k < 3; ++k) s += b[k] * d.vertex_normals.row(d.mesh.faces(face, k)).transpose();
+  return unit_or(s, n);
 }
 
 SurfacePoints Mesh::sample(Index count, std::uint64_t seed, int threads) const {

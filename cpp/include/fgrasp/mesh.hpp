@@ -114,6 +114,9 @@ class Mesh {
   /// @throws std::invalid_argument for faces out of range or bad barycentric coordinates.
   Points3 normals_at(const Eigen::Ref<const FaceIndices>& faces,
                      const Eigen::Ref<const Points3>& barycentric, bool smooth = true) const;
+  /// One normal as normals_at gives it, unchecked: `face` must be in range and `barycentric`
+  /// within the tolerance normals_at accepts (as the core's own queries return them).
+  Vec3 normal_at(FaceIndex face, const Vec3& barycentric, bool smooth = true) const;
 
   /// `count` area-uniform surface points. Sample i is drawn from its own generator seeded by
   /// (seed, i), so the result is the same for any thread count (threads <= 0: OpenMP's default)
