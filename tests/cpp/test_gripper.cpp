@@ -123,6 +123,34 @@ TEST_CASE("a pad closing on a box face touches it flush over the pad's whole are
   CHECK((c.normals.row(0) - Eigen::RowVector3d(-1, 0, 0)).norm() == 0);
 }
 
+TEST_CASE("pad contacts' surface normals are the mesh's smooth normals at the touches",
+          "[gripper]") {
+  const Mesh mesh = mesh_of(test::icosphere(3, 0.03));
+  std::mt19937_64 rng(13);
+  Poses poses(300, 16);
+  for (Index i = 0; i < poses.rows(); ++i) poses.row(i) = random_pose(rng, Vec3::Zero(), 0.02);
+  for (PadRule rule : {PadRule::flush, PadRule::first_touch}) {
+    const PadContacts c = pad_contacts(mesh, poses, panda(), rule, 2);
+    std::vector<Index> rows;
+    for (Index r = 0; r < c.touch_faces.rows(); ++r)
+      if (c.valid[r / 2]) rows.push_back(r);
+    REQUIRE(rows.size() > 100);
+    FaceIndices faces(rows.size());
+    Points3 bary(rows.size(), 3);
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      faces[k] = c.touch_faces[rows[k]];
+      bary.row(k) = c.touch_barycentric.row(rows[k]);
+    }
+    const Points3 smooth = mesh.normals_at(faces, bary, true);
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      REQUIRE(c.surface_normals.row(rows[k]) == -smooth.row(k));
+      if (rule == PadRule::first_touch) REQUIRE(c.normals.row(rows[k]) == -smooth.row(k));
+    }
+    for (Index r = 0; r < c.touch_faces.rows(); ++r)
+      if (!c.valid[r / 2]) REQUIRE(c.surface_normals.row(r).array().isNaN().all());
+  }
+}
+
 TEST_CASE("pad contacts are the same for any thread count", "[gripper]") {
   const Mesh mesh = mesh_of(test::icosphere(3, 0.03));
   std::mt19937_64 rng(11);

@@ -238,6 +238,15 @@ TEST_CASE("vertex normals weigh faces by angle, so a cube corner's is the diagon
     const Vec3 p = at(m, faces[i], b.row(i).transpose()).normalized();
     REQUIRE(smooth.row(i).dot(p) >= flat.row(i).dot(p) - 1e-15);
   }
+  // One point at a time, unchecked, gives the batch's rows to the bit, within the tolerance
+  // the batch accepts off the simplex as well.
+  Points3 off = b;
+  off.row(2) << -1e-13, 0.5, 0.5 + 1e-13;
+  for (bool s : {true, false}) {
+    const Points3 rows = m.normals_at(faces, off, s);
+    for (Index i = 0; i < 3; ++i)
+      REQUIRE(m.normal_at(faces[i], off.row(i).transpose(), s) == rows.row(i).transpose());
+  }
   b(1, 0) = 0.3;
   REQUIRE(error_of([&] { m.normals_at(faces, b); }).find("does not sum to 1") != std::string::npos);
   b(1, 0) = 0.2;
