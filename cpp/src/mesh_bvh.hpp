@@ -8,6 +8,10 @@
 #include <limits>
 #include <vector>
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 #include "fgrasp/mesh.hpp"
 
 namespace fgrasp::detail {
@@ -79,8 +83,10 @@ class Bvh {
   /// (separating-axis test on the three axes of each box; the nine edge cross products are
   /// skipped, so a few triangles that miss the box come too: callers clip), highest first along
   /// `up` (height (x - box.center) . up), and skips every node whose highest point lies below
-  /// visit.floor(), a bound the visitor may raise as triangles come. The order depends on the
-  /// tree alone, so the visits are the same for any thread count.
+  /// visit.floor(), a bound the visitor may raise as triangles come. It walks the four-wide
+  /// nodes of the ray path (their float boxes are rounded outward, so a test that drops one
+  /// drops its double box too). The order depends on the tree alone, so the visits are the same
+  /// for any thread count.
   template <class Visitor>
   void descend(const OrientedBox& box, const Vec3& up, Visitor& visit) const;
 
@@ -113,7 +119,9 @@ class Bvh {
       ray_nodes_;  ///< the internal nodes of nodes_, in the same (depth-first) order
   std::vector<Triangle> triangles_;  ///< in leaf order
   std::vector<FaceIndex> faces_;     ///< the mesh face of each of triangles_
-  static constexpr int kDescendStack = 128;
+  /// Up to three waiting children per four-wide node, one node per two binary levels: 1.5x the
+  /// depth bound of the build (mesh_bvh.cpp), with room.
+  static constexpr int kDescendStack = 192;
 };
 
 template <class Visitor>
@@ -123,12 +131,13 @@ void Bvh::descend(const OrientedBox& box, const Vec3& up, Visitor& visit) const 
   const Eigen::Matrix3d abs_axes = box.axes.cwiseAbs();
   const Vec3 reach = abs_axes * box.half;  // the box's half extent along each world axis
   const Vec3 abs_up = up.cwiseAbs();
-  // The node's highest point along `up`, or kMiss where the node and the box are apart.
-  auto top_of = [&](const Node& node) {
+  // A box's highest point along `up`, or kMiss where it and `box` are apart (or it is empty).
+  auto top_of = [&](const double lo[3], const double hi[3]) {
+    if (!(lo[0] <= hi[0])) return kMiss;  // an unused slot of a four-wide node
     Vec3 centre, half;
     for (int k = 0; k < 3; ++k) {
-      centre[k] = 0.5 * (node.lo[k] + node.hi[k]);
-      half[k] = 0.5 * (node.hi[k] - node.lo[k]);
+      centre[k] = 0.5 * (lo[k] + hi[k]);
+      half[k] = 0.5 * (hi[k] - lo[k]);
     }
     const Vec3 gap = centre - box.center;
     for (int k = 0; k < 3; ++k)
@@ -138,33 +147,98 @@ void Bvh::descend(const OrientedBox& box, const Vec3& up, Visitor& visit) const 
       if (std::abs(along[j]) > box.half[j] + node_reach[j]) return kMiss;
     return gap.dot(up) + half.dot(abs_up);
   };
+  const Node& root = nodes_[0];
+  const double root_top = top_of(root.lo, root.hi);
+  if (root_top == kMiss) return;
+  auto visit_leaf = [&](std::uint32_t first, std::uint32_t count) {
+    for (std::uint32_t i = first; i < first + count; ++i)
+      visit(FaceCorners{faces_[i], triangles_[i].a, triangles_[i].b, triangles_[i].c});
+  };
+  if (root.count) {
+    visit_leaf(root.index, root.count);
+    return;
+  }
+  // The four-wide nodes the rays walk (their float boxes contain the double ones, so a box
+  // apart from `box` or below the floor stands for one that is too): half the levels, and the
+  // four children's tests side by side.
   struct Entry {
-    std::uint32_t node;
+    std::uint32_t index, count;  // a RayNode (count 0) or a leaf's triangles
     double top;
   };
   Entry stack[kDescendStack];
   int size = 0;
-  const double root = top_of(nodes_[0]);
-  if (root == kMiss) return;
-  stack[size++] = {0, root};
+  stack[size++] = {0, 0, root_top};
   while (size > 0) {
     const Entry e = stack[--size];
     if (e.top < visit.floor()) continue;
-    const Node& node = nodes_[e.node];
-    if (node.count) {
-      for (std::uint32_t i = node.index; i < node.index + node.count; ++i)
-        visit(FaceCorners{faces_[i], triangles_[i].a, triangles_[i].b, triangles_[i].c});
+    if (e.count) {
+      visit_leaf(e.index, e.count);
       continue;
     }
-    const std::uint32_t left = e.node + 1, right = node.index;
-    const double tl = top_of(nodes_[left]), tr = top_of(nodes_[right]);
+    const RayNode& node = ray_nodes_[e.index];
+    double top[kRayWidth];
+#ifdef __SSE2__
+    // Two children at a time, in double: top_of's operations, in its order.
+    for (int h = 0; h < kRayWidth; h += 2) {
+      auto load = [&](int side, int k) {
+        return _mm_cvtps_pd(_mm_castsi128_ps(
+            _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&node.bound[side][k][h]))));
+      };
+      const __m128d sign = _mm_set1_pd(-0.0), one_half = _mm_set1_pd(0.5);
+      __m128d gap[3], half[3];
+      __m128d apart = _mm_setzero_pd();
+      const __m128d lo0 = load(0, 0), hi0 = load(1, 0);
+      for (int k = 0; k < 3; ++k) {
+        const __m128d lo = k ? load(0, k) : lo0, hi = k ? load(1, k) : hi0;
+        gap[k] = _mm_sub_pd(_mm_mul_pd(one_half, _mm_add_pd(lo, hi)), _mm_set1_pd(box.center[k]));
+        half[k] = _mm_mul_pd(one_half, _mm_sub_pd(hi, lo));
+        apart = _mm_or_pd(apart, _mm_cmpgt_pd(_mm_andnot_pd(sign, gap[k]),
+                                              _mm_add_pd(half[k], _mm_set1_pd(reach[k]))));
+      }
+      for (int j = 0; j < 3; ++j) {
+        __m128d along = _mm_mul_pd(_mm_set1_pd(box.axes(0, j)), gap[0]);
+        __m128d node_reach = _mm_mul_pd(_mm_set1_pd(abs_axes(0, j)), half[0]);
+        for (int k = 1; k < 3; ++k) {
+          along = _mm_add_pd(along, _mm_mul_pd(_mm_set1_pd(box.axes(k, j)), gap[k]));
+          node_reach = _mm_add_pd(node_reach, _mm_mul_pd(_mm_set1_pd(abs_axes(k, j)), half[k]));
+        }
+        apart = _mm_or_pd(apart, _mm_cmpgt_pd(_mm_andnot_pd(sign, along),
+                                              _mm_add_pd(_mm_set1_pd(box.half[j]), node_reach)));
+      }
+      __m128d height = _mm_mul_pd(gap[0], _mm_set1_pd(up[0]));
+      __m128d extent = _mm_mul_pd(half[0], _mm_set1_pd(abs_up[0]));
+      for (int k = 1; k < 3; ++k) {
+        height = _mm_add_pd(height, _mm_mul_pd(gap[k], _mm_set1_pd(up[k])));
+        extent = _mm_add_pd(extent, _mm_mul_pd(half[k], _mm_set1_pd(abs_up[k])));
+      }
+      // An unused slot's empty box (lo > hi) has NaN centres, which no test rejects: its
+      // lo <= hi fails instead.
+      const __m128d keep = _mm_andnot_pd(apart, _mm_cmple_pd(lo0, hi0));
+      const __m128d value = _mm_add_pd(height, extent);
+      _mm_storeu_pd(top + h,
+                    _mm_or_pd(_mm_and_pd(keep, value), _mm_andnot_pd(keep, _mm_set1_pd(kMiss))));
+    }
+#else
+    for (int j = 0; j < kRayWidth; ++j) {
+      const double lo[3] = {node.bound[0][0][j], node.bound[0][1][j], node.bound[0][2][j]};
+      const double hi[3] = {node.bound[1][0][j], node.bound[1][1][j], node.bound[1][2][j]};
+      top[j] = top_of(lo, hi);
+    }
+#endif
+    // The children that meet the box above the floor, pushed lowest first: the highest is
+    // searched first and raises the floor for the others.
     const double floor = visit.floor();
-    // The higher child goes on top, so it is searched first and raises the floor for the other.
-    const bool left_first = tl >= tr;
-    const Entry first{left_first ? left : right, left_first ? tl : tr};
-    const Entry second{left_first ? right : left, left_first ? tr : tl};
-    if (second.top != kMiss && !(second.top < floor)) stack[size++] = second;
-    if (first.top != kMiss && !(first.top < floor)) stack[size++] = first;
+    int order[kRayWidth], m = 0;
+    for (int j = 0; j < kRayWidth; ++j) {
+      if (top[j] == kMiss || top[j] < floor) continue;
+      int at = m++;
+      for (; at > 0 && top[j] < top[order[at - 1]]; --at) order[at] = order[at - 1];
+      order[at] = j;
+    }
+    for (int q = 0; q < m; ++q) {
+      const int j = order[q];
+      stack[size++] = {node.index[j], node.count[j], top[j]};
+    }
   }
 }
 
