@@ -116,7 +116,11 @@ struct Mesh::Data {
   Vec3 at(FaceIndex f, const Vec3& b) const {
     return b[0] * corner(f, 0) + b[1] * corner(f, 1) + b[2] * corner(f, 2);
   }
-  // Validates (faces, barycentric) rows and returns the clamped, renormalised coordinates.
+  // Validates (faces, barycentric) rows: faces in range, coordinates finite and on the simplex
+  // within kBarycentricTol.
+  void check_locations(const Eigen::Ref<const FaceIndices>& faces,
+                       const Eigen::Ref<const Points3>& barycentric) const;
+  // check_locations, then the clamped, renormalised coordinates.
   Points3 locations(const Eigen::Ref<const FaceIndices>& faces,
                     const Eigen::Ref<const Points3>& barycentric) const;
 };
@@ -178,11 +182,10 @@ Mesh::Data::Data(detail::RepairedMesh repaired) : mesh(std::move(repaired)) {
   bvh = detail::Bvh(v, t);
 }
 
-Points3 Mesh::Data::locations(const Eigen::Ref<const FaceIndices>& faces,
-                              const Eigen::Ref<const Points3>& barycentric) const {
+void Mesh::Data::check_locations(const Eigen::Ref<const FaceIndices>& faces,
+                                 const Eigen::Ref<const Points3>& barycentric) const {
   check_rows(barycentric.rows(), faces.rows(), "barycentric", "faces");
   const Index nf = mesh.faces.rows();
-  Points3 b(faces.rows(), 3);
   for (Index i = 0; i < faces.rows(); ++i) {
     if (faces[i] < 0 || faces[i] >= nf)
       throw std::invalid_argument("faces: row " + std::to_string(i) + " is face " +
@@ -197,8 +200,15 @@ Points3 Mesh::Data::locations(const Eigen::Ref<const FaceIndices>& faces,
     if (!x.allFinite()) throw fail(" is not finite");
     if (x.minCoeff() < -kBarycentricTol) throw fail(" has a negative coordinate");
     if (std::abs(x.sum() - 1.0) > kBarycentricTol) throw fail(" does not sum to 1");
-    b.row(i) = normalized_barycentric(x).transpose();
   }
+}
+
+Points3 Mesh::Data::locations(const Eigen::Ref<const FaceIndices>& faces,
+                              const Eigen::Ref<const Points3>& barycentric) const {
+  check_locations(faces, barycentric);
+  Points3 b(faces.rows(), 3);
+  for (Index i = 0; i < faces.rows(); ++i)
+    b.row(i) = normalized_barycentric(barycentric.row(i).transpose()).transpose();
   return b;
 }
 
@@ -264,7 +274,7 @@ Eigen::Matrix<double, 2, 3, Eigen::RowMajor> Mesh::bounds() const {
 Points3 Mesh::normals_at(const Eigen::Ref<const FaceIndices>& faces,
                          const Eigen::Ref<const Points3>& barycentric, bool smooth) const {
   const Data& d = *data_;
-  d.locations(faces, barycentric);  // the checks; normal_at clamps as locations does
+  d.check_locations(faces, barycentric);  // normal_at clamps as locations does
   Points3 out(faces.rows(), 3);
   for (Index i = 0; i < faces.rows(); ++i)
     out.row(i) = normal_at(faces[i], barycentric.row(i).transpose(), smooth).transpose();

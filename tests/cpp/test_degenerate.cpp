@@ -588,8 +588,8 @@ TEST_CASE("repeated contacts at tiny mu: Q^ is invariant under rigid motions and
 TEST_CASE("a grasp whose merges cycle in qhull ends within the merge budget with the hull's Q^") {
   // Seven contacts, four at one point, 10 edges, mu = 1e-9 (the soak's batch 103, moved): qhull's
   // merged defaults cycle forever in qh_flippedmerges on these 70 points ("Q12" did not finish in
-  // 10 s either); "C-0" builds
-  // the hull. The grasp before the rigid motion gives the same -0.225463050 through "qhull".
+  // 10 s either); "C-0" builds the hull. The grasp before the rigid motion gives the same
+  // -0.225463050 through "qhull".
   Grasp g;
   g.contacts.resize(7, 3);
   g.normals.resize(7, 3);
