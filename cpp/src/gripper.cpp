@@ -91,29 +91,6 @@ PadRule pad_rule(const std::string& name) {
 
 namespace detail {
 
-int clip_polygon(const ClipVertex* in, int n, int axis, double bound, double sign,
-                 ClipVertex* out) {
-  int m = 0;
-  // Edges (previous, current), so no index wraps around.
-  const ClipVertex* prev = &in[n - 1];
-  double dp = sign * (prev->local[axis] - bound);
-  for (int i = 0; i < n; ++i) {
-    const ClipVertex& cur = in[i];
-    const double dc = sign * (cur.local[axis] - bound);
-    if ((dp <= 0) != (dc <= 0)) {
-      const double t = dp / (dp - dc);
-      ClipVertex& v = out[m++];
-      v.local = prev->local + t * (cur.local - prev->local);
-      v.bary = prev->bary + t * (cur.bary - prev->bary);
-      v.local[axis] = bound;
-    }
-    if (dc <= 0) out[m++] = cur;
-    prev = &cur;
-    dp = dc;
-  }
-  return m;
-}
-
 PadFrame pad_frame(const double* pose, const ParallelJawGeometry& g) {
   PadFrame f;
   const int third = 3 - g.approach - g.closing;

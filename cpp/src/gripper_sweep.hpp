@@ -21,7 +21,28 @@ inline constexpr int kMaxClipped = 10;
 /// Sutherland-Hodgman: the part of the convex polygon in[0..n) with sign * local[axis] <=
 /// sign * bound, written to out (at most n + 1 corners); returns its corner count. Corners made
 /// on the plane get local[axis] = bound exactly.
-int clip_polygon(const ClipVertex* in, int n, int axis, double bound, double sign, ClipVertex* out);
+inline int clip_polygon(const ClipVertex* in, int n, int axis, double bound, double sign,
+                        ClipVertex* out) {
+  int m = 0;
+  // Edges (previous, current), so no index wraps around.
+  const ClipVertex* prev = &in[n - 1];
+  double dp = sign * (prev->local[axis] - bound);
+  for (int i = 0; i < n; ++i) {
+    const ClipVertex& cur = in[i];
+    const double dc = sign * (cur.local[axis] - bound);
+    if ((dp <= 0) != (dc <= 0)) {
+      const double t = dp / (dp - dc);
+      ClipVertex& v = out[m++];
+      v.local = prev->local + t * (cur.local - prev->local);
+      v.bary = prev->bary + t * (cur.bary - prev->bary);
+      v.local[axis] = bound;
+    }
+    if (dc <= 0) out[m++] = cur;
+    prev = &cur;
+    dp = dc;
+  }
+  return m;
+}
 
 /// The grasp frame split into its axes: local = (axes^T (x - origin)), axes columns (approach,
 /// third, closing).
