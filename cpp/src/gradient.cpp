@@ -4,21 +4,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
 #include <sstream>
 #include <stdexcept>
 
 #include <Eigen/QR>
 #include <Eigen/SVD>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 #include "certificates.hpp"
 #include "fast_quality.hpp"
 #include "fgrasp/cone.hpp"
 #include "fgrasp/tolerance.hpp"
+#include "parallel.hpp"
 #include "qhull_plane.hpp"
 
 namespace fgrasp {
@@ -324,7 +320,7 @@ void PointContact::wrenches(const ContactData& c, double mu, const WrenchOptions
 
 void PointContact::pull_back(const ContactData& c, double mu, const WrenchOptions& options,
                              const double* d_rows, ContactGradient& grad) const {
-  pull_back_section(c, mu, 0.0, 0.0, soft_section(ContactModel{}, options.edges),
+  pull_back_section(c, mu, 0.0, 0.0, detail::cached_section(ContactModel{}, options.edges),
                     options.torque_scale, d_rows, grad);
 }
 
@@ -341,7 +337,8 @@ void SoftContact::pull_back(const ContactData& c, double mu, const WrenchOptions
                             const double* d_rows, ContactGradient& grad) const {
   const ContactModel& model = options.contact;
   pull_back_section(c, mu, model.gamma(mu), model.torsion_per_mu ? model.torsion : 0.0,
-                    soft_section(model, options.edges), options.torque_scale, d_rows, grad);
+                    detail::cached_section(model, options.edges), options.torque_scale, d_rows,
+                    grad);
 }
 
 bool gradient_batch(const GraspBatchView& b, const std::vector<double>& mus,
@@ -365,64 +362,46 @@ bool gradient_batch(const GraspBatchView& b, const std::vector<double>& mus,
   out.center.setZero(n, 3);
   out.normal.setZero(n, 6);
   if (n == 0) return true;
-#ifdef _OPENMP
-  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
-#endif
   const PointContact point;
   const SoftContact soft;
   const bool is_soft = options.wrench.contact.type == ContactType::Soft;
   const WrenchModel& model = is_soft ? static_cast<const WrenchModel&>(soft) : point;
   const int rows = model.rows(options.wrench);
-  const Index chunk = std::max<Index>(1, options.chunk);
-  for (Index begin = 0; begin < n; begin += chunk) {
-    const Index end = std::min(n, begin + chunk);
-    std::exception_ptr error;
-    // Every grasp is independent, so the schedule cannot change any result.
-#pragma omp parallel for schedule(dynamic, 8) num_threads(threads)
-    for (Index g = begin; g < end; ++g) {
-      try {
-        const double mu = mus[mus.size() == 1 ? 0 : static_cast<size_t>(g)];
-        const double* z = b.centers ? (b.shared_center ? b.centers : b.centers + 3 * g) : nullptr;
-        const Vec3 center = z ? Vec3(z[0], z[1], z[2]) : Vec3::Zero();
-        const auto contact = [&](Index i) {
-          const Index row = 3 * (g * m + i);
-          return ContactData{b.contacts + row, b.normals + row,
-                             b.tangents ? b.tangents + row : nullptr, center};
-        };
-        Wrenches w(m * rows, 6);
-        for (Index i = 0; i < m; ++i)
-          model.wrenches(contact(i), mu, options.wrench, w.data() + 6 * i * rows);
-        // The pair test and the per-cone kink count assume point contacts (as quality_batch).
-        const ContactLayout layout =
-            is_soft ? ContactLayout{} : ContactLayout{b.contacts + 3 * g * m, m, rows};
-        const WrenchGradient wg = wrench_gradient(w, options.method, layout, is_soft ? rows : 0);
-        ContactGradient shared;  // centre, mu, torque scale: summed over the contacts
-        for (Index i = 0; i < m; ++i) {
-          ContactGradient cg;
-          model.pull_back(contact(i), mu, options.wrench, wg.d_wrenches.data() + 6 * i * rows, cg);
-          out.contacts.row(g * m + i) = cg.contact.transpose();
-          out.normals.row(g * m + i) = cg.normal.transpose();
-          out.tangents.row(g * m + i) = cg.tangent.transpose();
-          shared.center += cg.center;
-          shared.mu += cg.mu;
-          shared.torque_scale += cg.torque_scale;
-        }
-        const size_t ug = static_cast<size_t>(g);
-        out.value[ug] = wg.signed_quality;
-        out.center.row(g) = shared.center.transpose();
-        out.mu[ug] = shared.mu;
-        out.torque_scale[ug] = shared.torque_scale;
-        out.normal.row(g) = wg.normal.transpose();
-        out.kink[ug] = wg.kink ? 1 : 0;
-      } catch (...) {
-#pragma omp critical(fgrasp_gradient_error)
-        if (!error) error = std::current_exception();
-      }
+  return detail::parallel_chunks(n, options.chunk, options.threads, 8, poll, [&](Index g) {
+    const double mu = mus[mus.size() == 1 ? 0 : static_cast<size_t>(g)];
+    const double* z = b.centers ? (b.shared_center ? b.centers : b.centers + 3 * g) : nullptr;
+    const Vec3 center = z ? Vec3(z[0], z[1], z[2]) : Vec3::Zero();
+    const auto contact = [&](Index i) {
+      const Index row = 3 * (g * m + i);
+      return ContactData{b.contacts + row, b.normals + row, b.tangents ? b.tangents + row : nullptr,
+                         center};
+    };
+    Wrenches w(m * rows, 6);
+    for (Index i = 0; i < m; ++i)
+      model.wrenches(contact(i), mu, options.wrench, w.data() + 6 * i * rows);
+    // The pair test and the per-cone kink count assume point contacts (as quality_batch).
+    const ContactLayout layout =
+        is_soft ? ContactLayout{} : ContactLayout{b.contacts + 3 * g * m, m, rows};
+    const WrenchGradient wg = wrench_gradient(w, options.method, layout, is_soft ? rows : 0);
+    ContactGradient shared;  // centre, mu, torque scale: summed over the contacts
+    for (Index i = 0; i < m; ++i) {
+      ContactGradient cg;
+      model.pull_back(contact(i), mu, options.wrench, wg.d_wrenches.data() + 6 * i * rows, cg);
+      out.contacts.row(g * m + i) = cg.contact.transpose();
+      out.normals.row(g * m + i) = cg.normal.transpose();
+      out.tangents.row(g * m + i) = cg.tangent.transpose();
+      shared.center += cg.center;
+      shared.mu += cg.mu;
+      shared.torque_scale += cg.torque_scale;
     }
-    if (error) std::rethrow_exception(error);
-    if (poll && poll(end)) return false;
-  }
-  return true;
+    const size_t ug = static_cast<size_t>(g);
+    out.value[ug] = wg.signed_quality;
+    out.center.row(g) = shared.center.transpose();
+    out.mu[ug] = shared.mu;
+    out.torque_scale[ug] = shared.torque_scale;
+    out.normal.row(g) = wg.normal.transpose();
+    out.kink[ug] = wg.kink ? 1 : 0;
+  });
 }
 
 }  // namespace fgrasp

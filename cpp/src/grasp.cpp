@@ -1,9 +1,11 @@
 #include "fgrasp/grasp.hpp"
 
 #include <cmath>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "fgrasp/cone.hpp"
@@ -138,37 +140,91 @@ void validate_contact(const double* contact, const double* normal, const double*
   }
 }
 
-void fill_wrenches(const double* contacts, const double* normals, const double* tangents,
-                   const Vec3& center, Index m, double mu, const WrenchOptions& options,
-                   double* out) {
+const std::vector<Vec3>& cached_section(const ContactModel& model, int edges) {
+  // Keyed by what soft_section reads; entries are never erased, so references stay valid.
+  thread_local std::map<std::tuple<ContactType, SoftModel, int>, std::vector<Vec3>> cache;
+  thread_local const std::vector<Vec3>* last = nullptr;
+  thread_local std::tuple<ContactType, SoftModel, int> last_key;
+  const auto key = std::make_tuple(model.type, model.soft_model, edges);
+  if (last && key == last_key) return *last;
+  auto it = cache.find(key);
+  if (it == cache.end()) it = cache.emplace(key, soft_section(model, edges)).first;
+  last = &it->second;
+  last_key = key;
+  return *last;
+}
+
+namespace {
+ContactFrame frame_of(const double* contact, const double* normal, const double* tangent,
+                      const Vec3& center, double torque_scale) {
+  ContactFrame f;
+  f.n = Eigen::Map<const Vec3>(normal).normalized();
+  if (tangent) tangent_frame(f.n, Eigen::Map<const Vec3>(tangent), f.t1, f.t2);
+  else tangent_frame(f.n, default_tangent(f.n), f.t1, f.t2);
+  f.r = torque_scale * (Eigen::Map<const Vec3>(contact) - center);
+  return f;
+}
+
+// The rows of one contact at friction mu.
+void assemble_contact(const ContactFrame& c, const std::vector<Vec3>& section, double tangential,
+                      double torsion, double torque_scale, double* out) {
+  const Vec3 spin = torque_scale * torsion * c.n;
+  for (size_t j = 0; j < section.size(); ++j) {
+    const Vec3& p = section[j];
+    // For point contacts this is cone_edge's arithmetic to the bit (the paper's f_ij): the
+    // section's ring holds 1.0 * cos(phi) and 1.0 * sin(phi), and tangential is mu.
+    const Vec3 f = c.n + tangential * (p.x() * c.t1 + p.y() * c.t2);
+    Eigen::Map<Vec6> w(out + 6 * j);
+    w.head<3>() = f;
+    w.tail<3>() = c.r.cross(f);
+    if (p.z() != 0.0) w.tail<3>() += p.z() * spin;
+  }
+}
+
+// The tangential and torsional scales of the section at friction mu.
+std::pair<double, double> section_scales(const WrenchOptions& options, double mu) {
   const ContactModel& model = options.contact;
-  const std::vector<Vec3> section = soft_section(model, options.edges);
   double tangential = mu, torsion = model.type == ContactType::Soft ? model.gamma(mu) : 0.0;
   if (options.circumscribed) {
     const auto [ab, c] = section_circumscribe_factor(model, options.edges);
     tangential *= ab;
     torsion *= c;
   }
+  return {tangential, torsion};
+}
+}  // namespace
+
+void fill_wrenches(const double* contacts, const double* normals, const double* tangents,
+                   const Vec3& center, Index m, double mu, const WrenchOptions& options,
+                   double* out) {
+  const std::vector<Vec3>& section = cached_section(options.contact, options.edges);
+  const auto [tangential, torsion] = section_scales(options, mu);
   const Index rows = static_cast<Index>(section.size());
-  for (Index i = 0; i < m; ++i) {
-    const Vec3 n = Eigen::Map<const Vec3>(normals + 3 * i).normalized();
-    Vec3 t1, t2;
-    if (tangents) tangent_frame(n, Eigen::Map<const Vec3>(tangents + 3 * i), t1, t2);
-    else tangent_frame(n, default_tangent(n), t1, t2);
-    const Vec3 r = options.torque_scale * (Eigen::Map<const Vec3>(contacts + 3 * i) - center);
-    const Vec3 spin = options.torque_scale * torsion * n;
-    for (Index j = 0; j < rows; ++j) {
-      const Vec3& p = section[static_cast<size_t>(j)];
-      // Point contacts keep cone_edge's exact arithmetic (the paper's f_ij).
-      const Vec3 f = model.type == ContactType::Point && !options.circumscribed
-                         ? cone_edge(n, t1, t2, mu, static_cast<int>(j), options.edges)
-                         : Vec3(n + tangential * (p.x() * t1 + p.y() * t2));
-      Eigen::Map<Vec6> w(out + 6 * (i * rows + j));
-      w.head<3>() = f;
-      w.tail<3>() = r.cross(f);
-      if (p.z() != 0.0) w.tail<3>() += p.z() * spin;
-    }
-  }
+  for (Index i = 0; i < m; ++i)
+    assemble_contact(frame_of(contacts + 3 * i, normals + 3 * i,
+                              tangents ? tangents + 3 * i : nullptr, center, options.torque_scale),
+                     section, tangential, torsion, options.torque_scale, out + 6 * i * rows);
+}
+
+std::vector<ContactFrame> contact_frames(const double* contacts, const double* normals,
+                                         const double* tangents, const Vec3& center, Index m,
+                                         const WrenchOptions& options) {
+  std::vector<ContactFrame> frames;
+  frames.reserve(static_cast<size_t>(m));
+  for (Index i = 0; i < m; ++i)
+    frames.push_back(frame_of(contacts + 3 * i, normals + 3 * i,
+                              tangents ? tangents + 3 * i : nullptr, center, options.torque_scale));
+  return frames;
+}
+
+void assemble_wrenches(const std::vector<ContactFrame>& frames, double mu,
+                       const WrenchOptions& options, double* out) {
+  const std::vector<Vec3>& section = cached_section(options.contact, options.edges);
+  const auto [tangential, torsion] = section_scales(options, mu);
+  const Index rows = static_cast<Index>(section.size());
+  for (size_t i = 0; i < frames.size(); ++i)
+    assemble_contact(frames[i], section, tangential, torsion, options.torque_scale,
+                     out + 6 * static_cast<Index>(i) * rows);
 }
 }  // namespace detail
 

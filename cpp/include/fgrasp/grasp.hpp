@@ -1,4 +1,5 @@
 #pragma once
+#include <vector>
 // A grasp g = (c_1..c_m, n_1..n_m, z) and the wrench points of its linearised cones.
 #include <optional>
 
@@ -68,6 +69,26 @@ void validate_contact(const double* contact, const double* normal, const double*
 void fill_wrenches(const double* contacts, const double* normals, const double* tangents,
                    const Vec3& center, Index m, double mu, const WrenchOptions& options,
                    double* out);
+
+/// soft_section(model, edges) (cone.hpp), kept per thread: wrench sets are built millions of
+/// times with the same few sections. The reference stays valid for the thread's lifetime.
+const std::vector<Vec3>& cached_section(const ContactModel& model, int edges);
+
+/// What fill_wrenches takes from a contact before the friction value enters: the unit normal,
+/// the tangent frame (t1, t2) and the lever arm torque_scale * (c - center).
+struct ContactFrame {
+  Vec3 n, t1, t2, r;
+};
+
+/// The frames of one grasp's m contacts (arguments as fill_wrenches), for building its wrenches
+/// at many friction values with assemble_wrenches.
+std::vector<ContactFrame> contact_frames(const double* contacts, const double* normals,
+                                         const double* tangents, const Vec3& center, Index m,
+                                         const WrenchOptions& options);
+
+/// fill_wrenches from the contacts' frames: the same rows, to the bit.
+void assemble_wrenches(const std::vector<ContactFrame>& frames, double mu,
+                       const WrenchOptions& options, double* out);
 }  // namespace detail
 
 }  // namespace fgrasp
