@@ -63,6 +63,7 @@ add_library(fgrasp_core STATIC
   cpp/src/outside_quality.cpp
   cpp/src/polytope6.cpp
   cpp/src/sampling.cpp
+  cpp/src/threshold.cpp
   cpp/src/tolerance.cpp
   cpp/src/mesh.cpp
   cpp/src/mesh_bvh.cpp

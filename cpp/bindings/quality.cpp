@@ -57,6 +57,66 @@ py::array_t<double> quality_batch_py(
   return bindings::owning_array(std::move(out), shape);
 }
 
+// The options of the minimum-friction calls: the inscribed cones, one friction value per grasp.
+BatchOptions search_options(int edges, double torque_scale, const std::string& method, int threads,
+                            const std::string& contact, const std::string& soft_model,
+                            double torsion, bool torsion_per_mu) {
+  BatchOptions options;
+  options.wrench =
+      wrench_options(edges, torque_scale, contact, soft_model, torsion, torsion_per_mu, false);
+  options.threads = threads;
+  options.method = method_from(method);
+  return options;
+}
+
+py::array_t<double> min_friction_step_py(
+    const Array& contacts, const Array& normals, const std::vector<double>& mus,
+    const std::vector<double>& closed_at, double half_width, const std::optional<Array>& centers,
+    const std::optional<Array>& tangents, int edges, double torque_scale, const std::string& method,
+    int threads, const std::string& contact, const std::string& soft_model, double torsion,
+    bool torsion_per_mu) {
+  const auto arrays = bindings::batch_arrays(contacts, normals, centers, tangents);
+  const GraspBatchView view = arrays.view();
+  const BatchOptions options = search_options(edges, torque_scale, method, threads, contact,
+                                              soft_model, torsion, torsion_per_mu);
+  MatrixRM out;
+  bool finished = false;
+  {
+    py::gil_scoped_release nogil;
+    finished =
+        min_friction_step_batch(view, mus, closed_at, half_width, options, out, python_interrupted);
+  }
+  if (!finished) throw py::error_already_set();
+  const std::vector<py::ssize_t> shape{out.rows(), 2};
+  return bindings::owning_array(std::move(out), shape);
+}
+
+py::array_t<double> min_friction_search_py(
+    const Array& contacts, const Array& normals, std::vector<double> lower,
+    std::vector<double> upper, const std::vector<double>& width, double half_width,
+    const std::optional<Array>& centers, const std::optional<Array>& tangents, int edges,
+    double torque_scale, const std::string& method, int threads, const std::string& contact,
+    const std::string& soft_model, double torsion, bool torsion_per_mu) {
+  const auto arrays = bindings::batch_arrays(contacts, normals, centers, tangents);
+  const GraspBatchView view = arrays.view();
+  const BatchOptions options = search_options(edges, torque_scale, method, threads, contact,
+                                              soft_model, torsion, torsion_per_mu);
+  bool finished = false;
+  {
+    py::gil_scoped_release nogil;
+    finished = min_friction_search_batch(view, lower, upper, width, half_width, options,
+                                         python_interrupted);
+  }
+  if (!finished) throw py::error_already_set();
+  MatrixRM out(static_cast<Index>(lower.size()), 2);
+  for (size_t g = 0; g < lower.size(); ++g) {
+    out(static_cast<Index>(g), 0) = lower[g];
+    out(static_cast<Index>(g), 1) = upper[g];
+  }
+  const std::vector<py::ssize_t> shape{out.rows(), 2};
+  return bindings::owning_array(std::move(out), shape);
+}
+
 py::array_t<double> nearest_point_py(const Array& contacts, const Array& normals,
                                      const std::vector<double>& mus,
                                      const std::optional<Array>& centers,
@@ -118,6 +178,23 @@ void define_quality(py::module_& m) {
         "gamma = rho mu with torsion_per_mu; 0 for point contacts); circumscribed: the outer "
         "polytope of the true cones. "
         "Validated in C++; runs without the GIL and stops on Ctrl-C.");
+  m.def("min_friction_step", &min_friction_step_py, py::arg("contacts"), py::arg("normals"),
+        py::arg("mus"), py::arg("closed_at"), py::arg("half_width"), py::arg("centers"),
+        py::arg("tangents"), py::arg("edges"), py::arg("torque_scale"), py::arg("method"),
+        py::arg("threads"), py::arg("contact") = "point", py::arg("soft_model") = "decoupled",
+        py::arg("torsion") = 0.0, py::arg("torsion_per_mu") = false,
+        "One round of a minimum-friction search: force closure of grasp i at mus[i] and, where "
+        "open, a prediction of its threshold below closed_at[i], proved at +-half_width. "
+        "(N, 2): the largest friction proven open and the least proven force-closed (NaN: none).");
+  m.def("min_friction_search", &min_friction_search_py, py::arg("contacts"), py::arg("normals"),
+        py::arg("lower"), py::arg("upper"), py::arg("width"), py::arg("half_width"),
+        py::arg("centers"), py::arg("tangents"), py::arg("edges"), py::arg("torque_scale"),
+        py::arg("method"), py::arg("threads"), py::arg("contact") = "point",
+        py::arg("soft_model") = "decoupled", py::arg("torsion") = 0.0,
+        py::arg("torsion_per_mu") = false,
+        "Rounds of min_friction_step at each bracket's midpoint until every bracket [lower, "
+        "upper] (open at lower or lower = 0, closed at upper) is at most width wide: (N, 2), "
+        "the final brackets.");
   m.def("nearest_point", &nearest_point_py, py::arg("contacts"), py::arg("normals"), py::arg("mus"),
         py::arg("centers"), py::arg("tangents"), py::arg("edges"), py::arg("torque_scale"),
         py::arg("mu_per_grasp"), py::arg("threads"), py::arg("contact") = "point",

@@ -181,41 +181,43 @@ bool warm_min_offset(detail::Polytope6& poly, const Wrenches& w, const WarmStart
 
 namespace detail {
 
+int pair_side(const Wrenches& w, const ContactLayout& layout, Index i, Index j) {
+  const Index m = layout.count;
+  const int l = layout.edges;
+  const auto contact = [&](Index c) { return Eigen::Map<const Vec3>(layout.contacts + 3 * c); };
+  // Rotation about the line c_i c_j vanishes on both contacts' wrenches; at contact k it reads
+  // s <f, a_k> whatever the centre z and torque scale s > 0.
+  const Vec3 d = contact(j) - contact(i);
+  if (!(d.squaredNorm() > 0.0)) return kBothSides;  // coincident contacts span no hyperplane
+  int sign = 0;
+  for (Index k = 0; k < m; ++k) {
+    if (k == i || k == j) continue;
+    const Vec3 e = contact(k) - contact(i);
+    const Vec3 a = d.cross(e);
+    // Rounding of <f, a>: a tilt this small changes Q by ~1e-15 max|w|, far inside the band.
+    const double tol = 1e-14 * d.norm() * e.norm();
+    for (int r = 0; r < l; ++r) {
+      const auto f = w.row(k * l + r).head<3>();
+      const double t = f.dot(a) / std::max(1.0, f.norm());
+      if (t > tol) {
+        if (sign < 0) return kBothSides;
+        sign = 1;
+      } else if (t < -tol) {
+        if (sign > 0) return kBothSides;
+        sign = -1;
+      }
+    }
+  }
+  return sign;
+}
+
 bool pair_test_rejects(const Wrenches& w, const ContactLayout& layout) {
   const Index m = layout.count;
   const int l = layout.edges;
   if (!layout.contacts || m < 3 || l < 1 || m * l != w.rows()) return false;
-  const auto contact = [&](Index i) { return Eigen::Map<const Vec3>(layout.contacts + 3 * i); };
-  for (Index i = 0; i < m; ++i) {
-    for (Index j = i + 1; j < m; ++j) {
-      // Rotation about the line c_i c_j vanishes on both contacts' wrenches; at contact k it
-      // reads s <f, a_k> whatever the centre z and torque scale s > 0.
-      const Vec3 d = contact(j) - contact(i);
-      if (!(d.squaredNorm() > 0.0)) continue;  // coincident contacts span no hyperplane
-      int sign = 0;
-      bool one_side = true;
-      for (Index k = 0; k < m && one_side; ++k) {
-        if (k == i || k == j) continue;
-        const Vec3 e = contact(k) - contact(i);
-        const Vec3 a = d.cross(e);
-        // Rounding of <f, a>: a tilt this small changes Q by ~1e-15 max|w|, far inside the band.
-        const double tol = 1e-14 * d.norm() * e.norm();
-        for (int r = 0; r < l; ++r) {
-          const auto f = w.row(k * l + r).head<3>();
-          const double t = f.dot(a) / std::max(1.0, f.norm());
-          if (t > tol) {
-            if (sign < 0) one_side = false;
-            sign = 1;
-          } else if (t < -tol) {
-            if (sign > 0) one_side = false;
-            sign = -1;
-          }
-          if (!one_side) break;
-        }
-      }
-      if (one_side) return true;
-    }
-  }
+  for (Index i = 0; i < m; ++i)
+    for (Index j = i + 1; j < m; ++j)
+      if (pair_side(w, layout, i, j) != kBothSides) return true;
   return false;
 }
 
@@ -343,6 +345,16 @@ std::optional<QualityResult> fast_quality(const Wrenches& w, Want want, const Co
 
   // 3. The minimum-norm point.
   const MinNormPoint mn = detail::min_norm_point(w, 0.01 * band);
+  // Where the origin is outside, the rows Wolfe's point ended on are the face of conv W nearest
+  // the origin (or close to it): the minimum-friction search predicts its threshold from them
+  // (threshold.hpp). Only force-closure tests record them, so the other wants' warm starts are
+  // unchanged.
+  if (record && want == Want::ForceClosure && mn.kind != MinNormPoint::Kind::Inside &&
+      mn.size <= 6) {
+    record->near_size = mn.size;
+    std::copy(mn.simplex, mn.simplex + mn.size, record->near_points.begin());
+    std::copy(mn.weights, mn.weights + mn.size, record->near_weights.begin());
+  }
   if (mn.kind == MinNormPoint::Kind::Separated)
     return signed_wanted ? signed_outside(Solver::MinNorm) : zero_quality(Solver::MinNorm);
   if (mn.kind == MinNormPoint::Kind::Failed) return std::nullopt;

@@ -75,6 +75,13 @@ namespace detail {
 /// count >= 3; returns false otherwise. Throws nothing.
 bool pair_test_rejects(const Wrenches& w, const ContactLayout& layout);
 
+/// The side of the hyperplane through the origin that holds the wrenches of contacts i and j
+/// (the pair test's hyperplane) on which every force of the other contacts lies, up to the
+/// pair test's rounding: 1 or -1, 0 where all lie on it, kBothSides where some lie on each side
+/// or c_i = c_j. The layout must be valid for the pair test (count >= 3, count * edges rows).
+inline constexpr int kBothSides = 2;
+int pair_side(const Wrenches& w, const ContactLayout& layout, Index i, Index j);
+
 }  // namespace detail
 
 }  // namespace fgrasp

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from fgrasp import _core
 from fgrasp import _validate as v
 from fgrasp.constants import (
     CONTACT,
@@ -41,7 +42,6 @@ __all__ = [
 ]
 
 ALGORITHMS = ("bisection", "literal")
-_MAX_BISECTIONS = 200  # halvings of [0, mu_max]: far below one ulp of any double
 
 
 def friction_grid(
@@ -72,6 +72,55 @@ def _per_grasp(g: v.GraspBatch, mus, want: str, options: QualityOptions, threads
     return evaluate(g, np.asarray(mus, dtype=float), want, options, threads, mu_per_grasp=True)[
         :, 0
     ]
+
+
+def closed_without_friction(g: v.GraspBatch, options: QualityOptions, threads) -> np.ndarray:
+    """Force closure at ``mu = 0``, ``(N,)`` booleans. Without friction each contact's wrenches
+    collapse to at most two points (its normal wrench, or a soft contact's segment of torsion),
+    so up to three contacts give at most six points, which hold no interior of R^6: no test is
+    needed there."""
+    if g.contacts.shape[1] <= 3:
+        return np.zeros(len(g), dtype=bool)
+    return _per_grasp(g, np.zeros(len(g)), "force_closure", options, threads) > 0
+
+
+def _closure_step(
+    g: v.GraspBatch, mus, closed_at, tol: float, options: QualityOptions, threads
+) -> tuple[np.ndarray, np.ndarray]:
+    """One round of a minimum-friction search (``docs/algorithms/min-friction.md``): grasp i
+    tested at mus[i] and, where open, its threshold below closed_at[i] predicted and proved in a
+    bracket narrower than ``tol``. Returns the largest friction proven open and the least proven
+    force-closed per grasp, NaN where none is."""
+    return _search_call(_core.min_friction_step, g, (mus, closed_at), tol, options, threads)
+
+
+def _closure_search(
+    g: v.GraspBatch, lower, upper, width, tol: float, options: QualityOptions, threads
+) -> tuple[np.ndarray, np.ndarray]:
+    """Rounds of `_closure_step` at each bracket's midpoint until grasp i's bracket, open at
+    lower[i] (or lower[i] = 0) and force-closed at upper[i], is at most width[i] wide; all in
+    one core call. Returns the final brackets."""
+    return _search_call(_core.min_friction_search, g, (lower, upper, width), tol, options, threads)
+
+
+def _search_call(core, g: v.GraspBatch, per_grasp, tol: float, options: QualityOptions, threads):
+    """A minimum-friction core call: the per-grasp arrays, predictions proved at +-0.4 tol."""
+    if len(g) == 0:
+        return np.zeros(0), np.zeros(0)
+    out = core(
+        g.contacts,
+        g.normals,
+        *(np.asarray(a, dtype=float).tolist() for a in per_grasp),
+        0.4 * tol,
+        g.center,
+        g.tangents,
+        options.edges,
+        options.torque_scale,
+        options.method,
+        v.threads(threads),
+        **options.core_contact,
+    )
+    return out[:, 0], out[:, 1]
 
 
 def _first_index(
@@ -367,8 +416,10 @@ def min_friction(
 
     By bisection on the non-decreasing ``mu -> Q_mu`` over ``[0, mu_max]`` with force-closure
     tests, to an absolute tolerance ``tol`` (or until the bracket is one ulp wide, whichever
-    comes first). The value returned is the upper end of the final bracket, so the grasp is
-    force-closed there; the true threshold lies within ``tol`` below it. The cone is the
+    comes first); where a test is open, the threshold is also predicted and proved on both
+    sides, which usually ends the search early (``docs/algorithms/min-friction.md``). The value
+    returned is the upper end of the final bracket, so the grasp is force-closed there; the
+    true threshold lies within ``tol`` below it. The cone is the
     linearised one with ``edges`` edges, as everywhere in fgrasp. Soft contacts: the search
     varies ``mu``, and ``gamma = rho mu`` with it for ``torsion_per_mu``; a ``torsion`` stays
     fixed (and two soft contacts with a fixed ``gamma`` may need very little ``mu``).
@@ -413,19 +464,18 @@ def min_friction_of(
     count = len(g)
     out = np.full(count, np.inf)
     closed_max = _per_grasp(g, np.full(count, mu_max), "force_closure", options, threads) > 0
-    closed_zero = _per_grasp(g, np.zeros(count), "force_closure", options, threads) > 0
+    closed_zero = closed_without_friction(g, options, threads)
     out[closed_zero] = 0.0
     idx = np.flatnonzero(closed_max & ~closed_zero)
-    lo, hi = np.zeros(len(idx)), np.full(len(idx), mu_max)
-    for _ in range(_MAX_BISECTIONS):
-        mid = 0.5 * (lo + hi)
-        # A bracket stops when it meets the tolerance or can no longer be halved in doubles.
-        active = np.flatnonzero((hi - lo > tol) & (mid > lo) & (mid < hi))
-        if len(active) == 0:
-            break
-        sub = g.subset(idx[active])
-        closed = _per_grasp(sub, mid[active], "force_closure", options, threads) > 0
-        hi[active] = np.where(closed, mid[active], hi[active])
-        lo[active] = np.where(closed, lo[active], mid[active])
-    out[idx] = hi
+    # The whole search in one core call: a bracket stops when it meets the tolerance or can no
+    # longer be halved in doubles.
+    _, out[idx] = _closure_search(
+        g.subset(idx),
+        np.zeros(len(idx)),
+        np.full(len(idx), mu_max),
+        np.full(len(idx), tol),
+        tol,
+        options,
+        threads,
+    )
     return out

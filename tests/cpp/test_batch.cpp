@@ -134,3 +134,115 @@ TEST_CASE("the stacked wrench points of a batch are its grasps' own, grasp-major
     REQUIRE(all.middleRows(g * 15, 15) == wrench_points(b.view(3), g, 0.4, o));
   REQUIRE_THROWS_AS(wrench_points(b.view(3), -1.0, o), std::invalid_argument);
 }
+
+TEST_CASE("a minimum-friction search by prediction steps is proved by qhull at every bracket end") {
+  const Index count = 150;
+  const Batch b = random_batch(static_cast<int>(count), 3, 41);
+  const GraspBatchView view = b.view(3);
+  const double tol = 1e-6;
+  std::vector<double> lo(count, 0.0), hi(count, 3.0);
+  BatchOptions o;
+  o.threads = 1;
+  MatrixRM closed_at_max;
+  o.mu_per_grasp = true;
+  REQUIRE(quality_batch(view, hi, o, Want::ForceClosure, closed_at_max));
+  const auto closed_by_qhull = [&](Index g, double mu) {
+    return quality_qhull(wrench_points(view, g, mu, {})).force_closed;
+  };
+  int rounds = 0, proven = 0;
+  std::vector<Index> active;
+  for (Index g = 0; g < count; ++g)
+    if (closed_at_max(g, 0) > 0) active.push_back(g);
+  REQUIRE(active.size() > 20);
+  while (!active.empty() && rounds < 60) {
+    ++rounds;
+    // One grasp per row: the active grasps' own rows, tested at their brackets' midpoints.
+    Batch sub;
+    std::vector<double> mid, upper;
+    for (Index g : active) {
+      sub.contacts.insert(sub.contacts.end(), b.contacts.begin() + 9 * g,
+                          b.contacts.begin() + 9 * (g + 1));
+      sub.normals.insert(sub.normals.end(), b.normals.begin() + 9 * g,
+                         b.normals.begin() + 9 * (g + 1));
+      mid.push_back(0.5 * (lo[g] + hi[g]));
+      upper.push_back(hi[g]);
+    }
+    MatrixRM one, two;
+    o.threads = 1;
+    REQUIRE(min_friction_step_batch(sub.view(3), mid, upper, 0.4 * tol, o, one));
+    o.threads = 2;
+    REQUIRE(min_friction_step_batch(sub.view(3), mid, upper, 0.4 * tol, o, two));
+    REQUIRE(one.rows() == static_cast<Index>(active.size()));
+    std::vector<Index> next;
+    for (size_t k = 0; k < active.size(); ++k) {
+      const Index g = active[k];
+      REQUIRE(((std::isnan(one(k, 0)) && std::isnan(two(k, 0))) || one(k, 0) == two(k, 0)));
+      REQUIRE(((std::isnan(one(k, 1)) && std::isnan(two(k, 1))) || one(k, 1) == two(k, 1)));
+      // Exactly one of open / closed at the midpoint itself; a prediction adds the other.
+      REQUIRE((one(k, 0) >= mid[k] || one(k, 1) == mid[k]));
+      if (!std::isnan(one(k, 0))) {
+        REQUIRE_FALSE(closed_by_qhull(g, one(k, 0)));
+        lo[g] = std::max(lo[g], one(k, 0));
+      }
+      if (!std::isnan(one(k, 1))) {
+        REQUIRE(closed_by_qhull(g, one(k, 1)));
+        hi[g] = std::min(hi[g], one(k, 1));
+      }
+      REQUIRE(lo[g] < hi[g]);
+      if (!std::isnan(one(k, 0)) && !std::isnan(one(k, 1))) ++proven;
+      if (hi[g] - lo[g] > tol) next.push_back(g);
+    }
+    active = next;
+  }
+  REQUIRE(active.empty());
+  REQUIRE(rounds <= 22);  // never more than bisection: 22 halvings take [0, 3] below 1e-6
+  REQUIRE(proven > 20);
+
+  // The whole search in one call takes the same steps: the same brackets, to the bit.
+  std::vector<double> lower(count, 0.0), upper(count, 3.0), width(count, tol);
+  for (Index g = 0; g < count; ++g)
+    if (!(closed_at_max(g, 0) > 0)) upper[g] = lower[g] = 0.0;  // nothing to search
+  for (int threads : {1, 2}) {
+    std::vector<double> l = lower, u = upper;
+    o.threads = threads;
+    REQUIRE(min_friction_search_batch(view, l, u, width, 0.4 * tol, o));
+    for (Index g = 0; g < count; ++g) {
+      if (!(closed_at_max(g, 0) > 0)) continue;
+      REQUIRE(l[g] == lo[g]);
+      REQUIRE(u[g] == hi[g]);
+    }
+  }
+  std::vector<double> bad = lower;
+  bad[5] = upper[5] + 1.0;
+  REQUIRE(test::invalid_argument_of([&] {
+            min_friction_search_batch(view, bad, upper, width, 1e-7, o);
+          }).find("lower") != std::string::npos);
+  std::vector<double> no_width = width;
+  no_width[2] = NAN;
+  REQUIRE(test::invalid_argument_of([&] {
+            min_friction_search_batch(view, lower, upper, no_width, 1e-7, o);
+          }).find("width") != std::string::npos);
+}
+
+TEST_CASE("the minimum-friction step predicts nothing with qhull and names bad arguments") {
+  const Batch b = random_batch(40, 3, 43);
+  const std::vector<double> mus(40, 0.6), upper(40, 3.0);
+  BatchOptions o;
+  o.method = Method::Qhull;
+  MatrixRM out, fc;
+  REQUIRE(min_friction_step_batch(b.view(3), mus, upper, 1e-7, o, out));
+  o.mu_per_grasp = true;
+  REQUIRE(quality_batch(b.view(3), mus, o, Want::ForceClosure, fc));
+  for (Index g = 0; g < 40; ++g) {
+    if (fc(g, 0) > 0) REQUIRE((std::isnan(out(g, 0)) && out(g, 1) == 0.6));
+    else REQUIRE((out(g, 0) == 0.6 && std::isnan(out(g, 1))));
+  }
+  std::vector<double> bad = upper;
+  bad[3] = NAN;
+  REQUIRE(test::invalid_argument_of([&] {
+            min_friction_step_batch(b.view(3), mus, bad, 1e-7, o, out);
+          }).find("closed_at") != std::string::npos);
+  REQUIRE(test::invalid_argument_of([&] {
+            min_friction_step_batch(b.view(3), std::vector<double>(39, 0.6), upper, 1e-7, o, out);
+          }).find("per grasp") != std::string::npos);
+}

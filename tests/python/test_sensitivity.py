@@ -93,11 +93,14 @@ def test_min_friction_brackets_the_force_closure_threshold(rng):
 
 
 @pytest.mark.parametrize("m", [3, 5])
-def test_bisections_equal_plain_ones_from_single_grasp_tests(rng, m):
-    """min_friction and first_stable_index against their brute-force twins: the same bisection
-    with one fgrasp.force_closure call per grasp and step, and the first closed value of the
-    whole grid; equal bit for bit."""
+def test_searches_agree_with_plain_ones_from_single_grasp_tests(rng, m):
+    """min_friction and first_stable_index against their brute-force twins: a plain bisection
+    with one fgrasp.force_closure call per grasp and step (min_friction's predicted brackets
+    hold the same threshold, so the two agree to the tolerance, and exactly where a grasp is
+    never or always closed), and the first closed value of the whole grid (equal bit for
+    bit)."""
     c, n = random_grasps(rng, 600, m)
+    tol = 2.0 / 2**30
     lo, hi = np.zeros(len(c)), np.full(len(c), 2.0)
     open_at_max = ~fgrasp.force_closure(c, n, 2.0)
     for _ in range(30):
@@ -106,7 +109,13 @@ def test_bisections_equal_plain_ones_from_single_grasp_tests(rng, m):
         hi, lo = np.where(closed, mid, hi), np.where(closed, lo, mid)
     plain = np.where(open_at_max, np.inf, hi)
     plain[fgrasp.force_closure(c, n, 0.0)] = 0.0
-    np.testing.assert_array_equal(fgrasp.min_friction(c, n, mu_max=2.0, tol=2.0 / 2**30), plain)
+    found = fgrasp.min_friction(c, n, mu_max=2.0, tol=tol)
+    between = np.isfinite(plain) & (plain > 0)
+    assert between.sum() > 50
+    np.testing.assert_array_equal(found[~between], plain[~between])
+    assert np.all(np.abs(found[between] - plain[between]) <= tol)
+    closed = zip(c[between], n[between], found[between])
+    assert all(fgrasp.force_closure(ci, ni, x) for ci, ni, x in closed)
     grid = fgrasp.friction_grid()
     literal = np.full(len(c), len(grid))  # len(grid): never stable on the grid
     closed = fgrasp.force_closure(c, n, grid)  # (N, K), monotone in mu
@@ -185,3 +194,72 @@ def test_a_quality_flat_in_mu_has_zero_sensitivity_and_infinite_phi():
         s = fgrasp.sensitivity(c, n, algorithm=algorithm, **soft)
         np.testing.assert_array_equal(s, 0.0)
     np.testing.assert_array_equal(fgrasp.phi(c, n, 0.6, **soft), np.inf)
+
+
+@pytest.mark.parametrize(
+    "model, m, count, least",
+    [
+        ({}, 3, 400, 0.6),
+        ({}, 4, 400, 0.6),
+        ({"contact": "soft", "torsion": 0.1}, 3, 200, 0.5),
+        ({"contact": "soft", "soft_model": "elliptic", "torsion_per_mu": 0.2}, 3, 150, 0.5),
+    ],
+    ids=["point3", "point4", "soft", "elliptic"],
+)
+def test_threshold_predictions_are_proved_by_qhull(rng, model, m, count, least):
+    """One step of the minimum-friction search from an open test 3 % below the threshold: every
+    friction value it reports open or closed is so by qhull's force closure (the reference
+    oracle, so the bracket holds the threshold), and for most grasps (70-85 % measured) the
+    step brackets the threshold to the tolerance at once."""
+    from fgrasp import _validate as v
+    from fgrasp.options import QualityOptions
+    from fgrasp.sensitivity import _closure_step
+
+    c, n = random_grasps(rng, count, m)
+    exact = fgrasp.min_friction(c, n, mu_max=3.0, tol=1e-9, **model)
+    keep = np.isfinite(exact) & (exact > 0)
+    c, n, exact = c[keep], n[keep], exact[keep]
+    assert len(c) > 40
+    tol = 1e-6
+    g = v.grasp_batch(c, n)
+    proven_open, proven_closed = _closure_step(
+        g, 0.97 * exact, np.full(len(c), 4.0), tol, QualityOptions(**model), 1
+    )
+    assert np.all(proven_open >= 0.97 * exact)  # the test itself was open
+    for values, closed in ((proven_open, False), (proven_closed, True)):
+        known = np.flatnonzero(np.isfinite(values))
+        by_qhull = [
+            fgrasp.force_closure(c[i], n[i], values[i], method="qhull", **model) for i in known
+        ]
+        assert all(q == closed for q in by_qhull)
+    both = np.isfinite(proven_open) & np.isfinite(proven_closed)
+    assert both.mean() >= least
+    assert np.all(proven_closed[both] - proven_open[both] <= tol)
+
+
+@pytest.mark.parametrize(
+    "model",
+    [
+        {},
+        {"contact": "soft", "torsion": 0.3},
+        {"contact": "soft", "soft_model": "elliptic", "torsion": 0.3},
+    ],
+    ids=["point", "soft", "elliptic"],
+)
+def test_up_to_three_contacts_are_never_closed_without_friction(rng, model):
+    """The shortcut of closed_without_friction against the test it skips: at mu = 0, grasps of
+    one to three contacts are open for every contact model, as the force-closure test says;
+    with eight contacts the test runs and finds closed grasps."""
+    from fgrasp import _validate as v
+    from fgrasp.options import QualityOptions
+    from fgrasp.sensitivity import closed_without_friction
+
+    options = QualityOptions(**model)
+    for m in (1, 2, 3):
+        c, n = random_grasps(rng, 300, m)
+        assert not fgrasp.force_closure(c, n, 0.0, **model).any()
+        assert not closed_without_friction(v.grasp_batch(c, n), options, 1).any()
+    c, n = random_grasps(rng, 300, 8)
+    tested = closed_without_friction(v.grasp_batch(c, n), options, 1)
+    np.testing.assert_array_equal(tested, fgrasp.force_closure(c, n, 0.0, **model))
+    assert tested.any()

@@ -51,6 +51,34 @@ bool quality_batch(const GraspBatchView& batch, const std::vector<double>& mus,
                    const BatchOptions& options, Want want, MatrixRM& out,
                    const InterruptPoll& poll = {});
 
+/// One round of a minimum-friction search: force closure of grasp g at mus[g] (one value per
+/// grasp; options.mu_per_grasp is ignored), and where g is open there, a prediction of its
+/// threshold in (mus[g], closed_at[g]) from the face of conv W nearest the origin, proved on both
+/// sides at half_width from the predicted value (docs/algorithms/min-friction.md; closed_at[g] is
+/// a friction value known to be force-closed, or inf). Row g of `out` (N x 2) gets the largest
+/// friction value proven open and the least proven force-closed, NaN where none is: (NaN, mu)
+/// for a closed test, (mu, NaN) or better for an open one. Both are as certified as
+/// quality_batch's force closure, and the search over them as exact as bisection. No prediction
+/// with Method::Qhull or half_width <= 0. Validates first (see validate); returns false if
+/// `poll` asked to stop.
+bool min_friction_step_batch(const GraspBatchView& batch, const std::vector<double>& mus,
+                             const std::vector<double>& closed_at, double half_width,
+                             const BatchOptions& options, MatrixRM& out,
+                             const InterruptPoll& poll = {});
+
+/// Rounds of a minimum-friction search (min_friction_step_batch at each bracket's midpoint)
+/// until every bracket is at most width[g] wide or can no longer be halved in doubles (at most
+/// kMaxSearchRounds rounds). On entry lower[g] is 0 or a friction value at which grasp g is
+/// known open, and upper[g] one at which it is force-closed (0 <= lower <= upper); on return
+/// both are updated, still proven. Each grasp is searched independently, so the result is
+/// bit-identical for any thread count. Validates first (see validate); returns false if `poll`
+/// asked to stop (the brackets of the grasps not yet searched are then unchanged).
+inline constexpr int kMaxSearchRounds = 200;  // halvings: far below one ulp of any double
+bool min_friction_search_batch(const GraspBatchView& batch, std::vector<double>& lower,
+                               std::vector<double>& upper, const std::vector<double>& width,
+                               double half_width, const BatchOptions& options,
+                               const InterruptPoll& poll = {});
+
 /// |x| for Wolfe's minimum-norm point x of conv W, for every grasp at every friction value into
 /// `out` (N x K as quality_batch; only options.wrench, threads and mu_per_grasp are read). x is a
 /// point of conv W, so |x| >= dist(0, conv W), with equality where the iteration converged; the
