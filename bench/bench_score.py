@@ -9,11 +9,12 @@
 robust: the same grasps (random 3-contact grasps force-closed somewhere below mu = 1.5, or with
 --population generic all grasps of sample_generic, most never force-closed) under four friction
 laws. Reference: `fgrasp.robust_quality` with 256 nodes and the minimum friction
-to 1e-10. Candidate: `robust_quality` at its defaults (at most 8 nodes, minimum-friction
+to 1e-10. Candidate: `robust_quality` at its defaults (at most 6 nodes, minimum-friction
 brackets down to 1e-4 of probability; no quantiles, as Monte Carlo gives none). Baseline:
 Dex-Net's estimator, the mean of Q at 25 draws of the law clipped at 0 (P(force closure) as the
-fraction of draws with Q > 0). One thread each, same run, best of three; error = |estimate -
-reference| over the grasps.
+fraction of draws with Q > 0). One thread each, timed in three alternating pairs (Monte Carlo,
+then exact), best of each; "time x" is exact over Monte Carlo; error = |estimate - reference|
+over the grasps.
 
 scale: N random grasps (fgrasp.sample_generic) in a .npy file, scored by `fgrasp score` as a
 local 2-thread run and on a LocalCluster of 2 worker processes x 1 thread (`--scheduler
@@ -93,26 +94,34 @@ def bench_robust(count: int, population: str) -> None:
     g = v.grasp_batch(c, n)
     print(f"{len(c)} grasps {what}; times per grasp, 1 thread\n")
     print(
-        f"{'law':<26} {'MC25 us':>8} {'exact us':>8} {'E[Q] err MC25':>14} {'exact':>9} "
-        f"{'ratio':>6} {'P err MC25':>11} {'exact':>9}"
+        f"{'law':<26} {'MC25 us':>8} {'exact us':>8} {'time x':>6} {'E[Q] err MC25':>14} "
+        f"{'exact':>9} {'ratio':>6} {'P err MC25':>11} {'exact':>9}"
     )
     for name, law in LAWS.items():
         top = min(float(law.ppf(1 - fgrasp.robust.TAIL)), 5.0)
         exact_mf = fgrasp.min_friction(c, n, mu_max=top, tol=1e-10)
         ref = fgrasp.robust_quality(c, n, law, nodes=256, min_friction=exact_mf, levels=())
-        t_mc, (e_mc, p_mc) = _best(lambda law=law: monte_carlo(g, law, 25, 1))
-        t_ex, r = _best(lambda law=law: fgrasp.robust_quality(c, n, law, levels=(), threads=1))
+        t_mc = t_ex = np.inf
+        for _ in range(3):  # alternating, so that a drift of the machine hits both alike
+            t, (e_mc, p_mc) = _best(lambda law=law: monte_carlo(g, law, 25, 1), repeats=1)
+            t_mc = min(t_mc, t)
+            t, r = _best(
+                lambda law=law: fgrasp.robust_quality(c, n, law, levels=(), threads=1), repeats=1
+            )
+            t_ex = min(t_ex, t)
         err_mc = np.abs(e_mc - ref.expected_quality)
         err_ex = np.abs(r.expected_quality - ref.expected_quality)
         perr_mc = np.abs(p_mc - ref.p_force_closure)
         perr_ex = np.abs(r.p_force_closure - ref.p_force_closure)
         print(
             f"{name:<26} {t_mc / len(c) * 1e6:>8.1f} {t_ex / len(c) * 1e6:>8.1f} "
-            f"{err_mc.mean():>14.2e} {err_ex.mean():>9.2e} {err_mc.mean() / err_ex.mean():>6.0f} "
+            f"{t_ex / t_mc:>6.2f} {err_mc.mean():>14.2e} {err_ex.mean():>9.2e} "
+            f"{err_mc.mean() / err_ex.mean():>6.0f} "
             f"{perr_mc.mean():>11.2e} {perr_ex.mean():>9.2e}"
         )
         print(
-            f"{'  (max error)':<26} {'':>8} {'':>8} {err_mc.max():>14.2e} {err_ex.max():>9.2e} "
+            f"{'  (max error)':<26} {'':>8} {'':>8} {'':>6} {err_mc.max():>14.2e} "
+            f"{err_ex.max():>9.2e} "
             f"{'':>6} {perr_mc.max():>11.2e} {perr_ex.max():>9.2e}"
         )
 

@@ -17,6 +17,7 @@ grasp's quality without friction. ``docs/algorithms/robust.md`` derives the brac
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,14 +34,18 @@ TAIL = 1e-12
 """The top probability the expectation leaves out: it integrates up to F^-1(1 - TAIL), as F^-1(1)
 may be infinite (a Gaussian law), i.e. E[Q_mu] of the law truncated at that quantile."""
 _MAX_NODES = 1024
+_SEARCH_AFTER = 3
+"""Rounds of the minimum-friction search taken in the law's probability before the grasps
+left finish in one core call (most are proved by then; the rest would pay a Python round
+each for the few steps they take)."""
 ROBUST_MIN_FRICTION_TOL = 1e-6
 P_TOL = 1e-4
 """The minimum-friction bisection inside `robust_quality` also stops a bracket holding less
 probability than this: the error of ``p_force_closure`` is below it."""
 """Default bisection tolerance of the minimum friction inside `robust_quality`."""
-NODES = 8
-"""Default Gauss-Legendre nodes: about 100x more accurate than 25-sample Monte Carlo on random
-3-contact grasps at less than its cost (``bench/bench_score.py``)."""
+NODES = 6
+"""Default Gauss-Legendre nodes: 35-220x more accurate than 25-sample Monte Carlo in E[Q] on
+random 3-contact grasps, for the laws of ``bench/bench_score.py`` (bench/RESULTS.md)."""
 
 
 @dataclass(frozen=True)
@@ -129,7 +134,8 @@ def robust_quality(
         accurate than the bracket of the same nodes.
     nodes : int
         Gauss-Legendre nodes (>= 2) on ``[F(min_friction), 1 - TAIL]`` for a grasp closed over
-        the whole law, fewer as ``p_force_closure`` is smaller (``docs/algorithms/robust.md``).
+        the whole law, fewer as ``p_force_closure`` is smaller; for a law unbounded above they
+        are crowded towards the top to cancel its steep quantile (``docs/algorithms/robust.md``).
     min_friction : (N,) float, optional
         The grasps' minimum friction if already known (`fgrasp.min_friction` with the same
         options and an ``mu_max`` at least the law's ``1 - TAIL`` quantile); saves its bisection.
@@ -233,19 +239,25 @@ def _min_friction(g, law, mu_max: float, tol: float, options, threads) -> np.nda
     quantile halfway (in probability) through the bracket, and a bracket stops when it holds
     less than ``P_TOL`` of the probability or is ``tol`` wide. ``p_force_closure`` is then
     within ``P_TOL`` of exact, and the tests land where the law has its mass: on a wide or
-    heavy-tailed law they avoid the large friction values where force closure costs most."""
-    from fgrasp.sensitivity import _per_grasp
+    heavy-tailed law they avoid the large friction values where force closure costs most. Open
+    tests also predict and prove the threshold, as in `fgrasp.min_friction`."""
+    from fgrasp.sensitivity import (
+        _closure_search,
+        _closure_step,
+        _per_grasp,
+        closed_without_friction,
+    )
 
     count = len(g)
     out = np.full(count, np.inf)
     closed_max = _per_grasp(g, np.full(count, mu_max), "force_closure", options, threads) > 0
-    closed_zero = _per_grasp(g, np.zeros(count), "force_closure", options, threads) > 0
+    closed_zero = closed_without_friction(g, options, threads)
     out[closed_zero] = 0.0
     idx = np.flatnonzero(closed_max & ~closed_zero)
     lo, hi = np.zeros(len(idx)), np.full(len(idx), mu_max)
     f_lo = np.full(len(idx), float(law.cdf(0.0)))
     f_hi = np.full(len(idx), float(law.cdf(mu_max)))
-    while True:
+    for rounds in itertools.count():
         mid = _mu_at(law, 0.5 * (f_lo + f_hi))
         # Where the law's quantile does not split the bracket (no mass left in it, or at the
         # ends of its support), halve it in friction instead.
@@ -253,13 +265,25 @@ def _min_friction(g, law, mu_max: float, tol: float, options, threads) -> np.nda
         active = np.flatnonzero((hi - lo > tol) & (f_hi - f_lo > P_TOL) & (mid > lo) & (mid < hi))
         if len(active) == 0:
             break
-        at = mid[active]
-        closed = _per_grasp(g.subset(idx[active]), at, "force_closure", options, threads) > 0
-        f_at = np.asarray(law.cdf(at), dtype=float)
-        hi[active] = np.where(closed, at, hi[active])
-        f_hi[active] = np.where(closed, f_at, f_hi[active])
-        lo[active] = np.where(closed, lo[active], at)
-        f_lo[active] = np.where(closed, f_lo[active], f_at)
+        lo_was, hi_was = lo[active], hi[active]
+        if rounds == _SEARCH_AFTER:
+            # The grasps no prediction has proved yet finish in one core call, halving in
+            # friction down to the width that holds P_TOL / 2 at the bracket's mean density (a
+            # bracket the law is steeper in goes on in probability below).
+            width = np.maximum(tol, 0.5 * P_TOL * (hi_was - lo_was) / (f_hi - f_lo)[active])
+            lo[active], hi[active] = _closure_search(
+                g.subset(idx[active]), lo_was, hi_was, width, tol, options, threads
+            )
+        else:
+            proven_open, proven_closed = _closure_step(
+                g.subset(idx[active]), mid[active], hi_was, tol, options, threads
+            )
+            lo[active] = np.fmax(lo_was, proven_open)
+            hi[active] = np.fmin(hi_was, proven_closed)
+        # One call of the law for both ends: on small rounds its overhead is most of the cost.
+        low, high = active[lo[active] != lo_was], active[hi[active] != hi_was]
+        f_moved = np.asarray(law.cdf(np.concatenate([lo[low], hi[high]])), dtype=float)
+        f_lo[low], f_hi[high] = f_moved[: len(low)], f_moved[len(low) :]
     out[idx] = hi
     return out
 
@@ -295,6 +319,7 @@ def _expectation(g, law, p0, n, extra, with_bounds: bool, options, threads):
     top = 1.0 - TAIL
     count = len(p0)
     n = np.asarray(n, dtype=int)
+    unbounded = not np.isfinite(law.support()[1])
     per = n + len(extra) + (1 if with_bounds else 0)
     offsets = np.concatenate([[0], np.cumsum(per)])
     mus = np.empty(offsets[-1])
@@ -303,16 +328,31 @@ def _expectation(g, law, p0, n, extra, with_bounds: bool, options, threads):
         rows = np.flatnonzero(n == k)
         x, w = np.polynomial.legendre.leggauss(int(k))
         span = (top - p0[rows])[:, None]
-        p = p0[rows, None] + span * 0.5 * (x[None, :] + 1.0)  # increasing in each row
+        t = 0.5 * (x[None, :] + 1.0)
+        if unbounded:
+            # 1 - p = span (1 - t)^2: dp/dt vanishes at the top, where dmu/dp = 1 / f(mu) of an
+            # unbounded law blows up, so the integrand is smooth in t.
+            p = p0[rows, None] + span * (1.0 - (1.0 - t) ** 2)  # increasing in each row
+            dp = span * 2.0 * (1.0 - t) * 0.5 * w[None, :]
+        else:
+            p = p0[rows, None] + span * t
+            dp = 0.5 * span * w[None, :]
         block = [_mu_at(law, p), np.tile(extra, (len(rows), 1))]
         if with_bounds:
             block.append(_mu_at(law, np.full((len(rows), 1), top)))
         mus[(offsets[rows, None] + np.arange(per[rows[0]])).ravel()] = np.concatenate(
             block, axis=1
         ).ravel()
-        weights.append((rows, p, 0.5 * span * w[None, :]))
+        weights.append((rows, p, dp))
     owner = np.repeat(np.arange(count), per)
-    q = evaluate(g.subset(owner), mus, "quality", options, threads, mu_per_grasp=True)[:, 0]
+    # One call per node count, so that each grasp's values form a run that warm-starts from its
+    # first (docs/algorithms/fast-quality.md, "Warm starts"): about a tenth of the time.
+    q = np.empty(len(mus))
+    for k in np.unique(per):
+        at = (offsets[:-1][per == k, None] + np.arange(k)).ravel()
+        q[at] = evaluate(
+            g.subset(owner[at]), mus[at], "quality", options, threads, mu_per_grasp=True, similar=k
+        )[:, 0]
     value, low, high = np.zeros(count), np.zeros(count), np.zeros(count)
     at_extra = np.zeros((count, len(extra)))
     for rows, p, weight in weights:
