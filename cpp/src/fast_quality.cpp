@@ -2,6 +2,7 @@
 // (docs/algorithms/fast-quality.md).
 #include "fast_quality.hpp"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -211,6 +212,37 @@ int pair_side(const Wrenches& w, const ContactLayout& layout, Index i, Index j) 
   return sign;
 }
 
+bool face_normal(const Wrenches& w, const int* face, Vec6& normal) {
+  Eigen::Matrix<double, 6, 6> rows;
+  for (int k = 0; k < 6; ++k) rows.row(k) = w.row(face[k]);
+  const Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> lu(rows);
+  if (!(std::abs(lu.determinant()) > 0.0)) return false;
+  const Vec6 a = lu.solve(Vec6::Ones());
+  const double norm = a.norm();
+  if (!(norm > 0.0) || !std::isfinite(norm)) return false;
+  normal = a / norm;
+  return true;
+}
+
+bool simplex_behind_face(const Wrenches& w, const int* face, int* simplex) {
+  Vec6 normal;
+  if (!face_normal(w, face, normal)) return false;
+  int deepest = -1;
+  double depth = HUGE_VAL;
+  for (Index r = 0; r < w.rows(); ++r) {
+    if (std::find(face, face + 6, static_cast<int>(r)) != face + 6) continue;
+    const double h = w.row(r).dot(normal);
+    if (h < depth) {
+      depth = h;
+      deepest = static_cast<int>(r);
+    }
+  }
+  if (deepest < 0) return false;
+  std::copy(face, face + 6, simplex);
+  simplex[6] = deepest;
+  return true;
+}
+
 bool pair_test_rejects(const Wrenches& w, const ContactLayout& layout) {
   const Index m = layout.count;
   const int l = layout.edges;
@@ -324,6 +356,18 @@ std::optional<QualityResult> fast_quality(const Wrenches& w, Want want, const Co
     // The certified facet below zero proves Q^ < 0; the local hull gives its exact value.
     if (warm_min_offset(poly, w, *hint, scale, q, facets))
       return snap_quality(q, band, Solver::LocalHull, facets);
+  }
+  // From a nearby call's answer: where its facet is this call's answer too (nearby friction
+  // values, the nodes of a quadrature), the EPA starts on it and converges in a step or two
+  // instead of growing the polytope again.
+  if (hint && hint->kind == WarmStart::Kind::Inside && hint->answer_size == 6) {
+    bool fits = true;
+    for (int v : hint->answer) fits = fits && v >= 0 && v < n;
+    int s[7];
+    double min_height = 0.0;
+    if (fits && detail::simplex_behind_face(w, hint->answer.data(), s) &&
+        poly.reset(w.data(), n, s, kVisibleRel * scale, min_height))
+      if (auto r = epa()) return r;
   }
   if (hint && hint->kind == WarmStart::Kind::Inside && hint->inner.size() >= 7) {
     bool fits = true;

@@ -82,6 +82,15 @@ bool pair_test_rejects(const Wrenches& w, const ContactLayout& layout);
 inline constexpr int kBothSides = 2;
 int pair_side(const Wrenches& w, const ContactLayout& layout, Index i, Index j);
 
+/// Unit normal of the hyperplane {x : <a, x> = 1} through the six rows `face` of w (a / |a|,
+/// pointing away from the origin's side), or false where they are (nearly) linearly dependent.
+bool face_normal(const Wrenches& w, const int* face, Vec6& normal);
+
+/// The six rows `face` of w and the row deepest behind their hyperplane (towards the origin), a
+/// simplex from which the EPA starts next to that face: false where face_normal fails or w has
+/// no seventh row. Rows must be in range.
+bool simplex_behind_face(const Wrenches& w, const int* face, int* simplex);
+
 }  // namespace detail
 
 }  // namespace fgrasp

@@ -19,18 +19,6 @@ Mat6 face_rows(const Wrenches& w, const int* face) {
   return m;
 }
 
-// Unit normal of the hyperplane through the six face rows of w ({x : <a, x> = 1}, a / |a|), or
-// false where they are (nearly) linearly dependent.
-bool face_normal(const Wrenches& w, const int* face, Vec6& normal) {
-  const Eigen::PartialPivLU<Mat6> lu(face_rows(w, face));
-  if (!(std::abs(lu.determinant()) > 0.0)) return false;
-  const Vec6 a = lu.solve(Vec6::Ones());
-  const double norm = a.norm();
-  if (!(norm > 0.0) || !std::isfinite(norm)) return false;
-  normal = a / norm;
-  return true;
-}
-
 // Every row of w at least -kVisibleRel * scale along the unit normal: conv W lies in that
 // half-space, so no ball about the origin wider than the slack fits, Q^ <= slack < band.
 bool supports(const Wrenches& w, const Vec6& normal) {
@@ -123,25 +111,15 @@ ThresholdBracket predict_threshold(const Wrenches& w, double mu, const int* face
   }
 
   const Wrenches high = wrenches_at(closed_at);
+  // The closed test starts from the face and the row deepest behind it.
   WarmStart hint;
   const WarmStart* start = nullptr;
-  Vec6 normal;
-  if (!plateau && face_normal(high, face, normal)) {
-    // The face and the row deepest behind its hyperplane (on the origin's side now): the
-    // simplex the expanding polytope starts from.
-    const Eigen::VectorXd heights = high * normal;
-    int deepest = -1;
-    for (Index r = 0; r < n; ++r) {
-      if (std::find(face, face + 6, static_cast<int>(r)) != face + 6) continue;
-      if (deepest < 0 || heights[r] < heights[deepest]) deepest = static_cast<int>(r);
-    }
-    if (deepest >= 0) {
-      hint.kind = WarmStart::Kind::Inside;
-      hint.rows = n;
-      hint.inner.assign(face, face + 6);
-      hint.inner.push_back(deepest);
-      start = &hint;
-    }
+  int simplex[7];
+  if (!plateau && simplex_behind_face(high, face, simplex)) {
+    hint.kind = WarmStart::Kind::Inside;
+    hint.rows = n;
+    hint.inner.assign(simplex, simplex + 7);
+    start = &hint;
   }
   const QualityResult q = evaluate(high, method, Want::ForceClosure, layout, start, record);
   if (q.force_closed) out.closed = closed_at;

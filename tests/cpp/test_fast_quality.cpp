@@ -382,6 +382,53 @@ TEST_CASE("warm starts give the cold answers on finite-difference neighbours") {
   CHECK(bitwise >= compared - compared / 1000);
 }
 
+TEST_CASE("a hint's answer facet starts the EPA: friction runs get the cold answers") {
+  // The nodes of a quadrature: one grasp at rising friction, each value warm-started from the
+  // first one's certificates. With the recorded polytope dropped from the hint only its answer
+  // facet remains, so the EPA starts from that facet and the row deepest behind it; the answers
+  // must be the cold ones, on smaller polytopes where that facet is still the answer.
+  std::mt19937_64 rng(324);
+  int compared = 0, bitwise = 0, smaller = 0, larger = 0;
+  for (int k = 0; k < 300; ++k) {
+    const Grasp g = test::random_grasp(rng, 3 + k % 2);
+    const ContactLayout layout{g.contacts.data(), g.contacts.rows(), 8};
+    if (!evaluate(wrench_points(g, 1.0), Method::Fast, Want::ForceClosure, layout).force_closed)
+      continue;
+    WarmStart rec;
+    const auto first =
+        fast_quality(wrench_points(g, 1.0), Want::Quality, layout, 4095, nullptr, &rec);
+    REQUIRE(first.has_value());
+    REQUIRE(rec.kind == WarmStart::Kind::Inside);
+    REQUIRE(rec.answer_size == 6);
+    WarmStart facet_only = rec;
+    facet_only.inner.clear();
+    for (double mu : {1.01, 1.1, 1.3, 1.7, 2.5}) {
+      const Wrenches w = wrench_points(g, mu);
+      const auto cold = fast_quality(w, Want::Quality, layout);
+      const QualityResult ref = cold ? *cold : quality_qhull(w);
+      const double scale = std::max(1.0, w.rowwise().norm().maxCoeff());
+      for (const WarmStart* hint : {&rec, &facet_only}) {
+        const auto warm = fast_quality(w, Want::Quality, layout, 4095, hint, nullptr);
+        const QualityResult got = warm ? *warm : quality_qhull(w);
+        ++compared;
+        bitwise += got.quality == ref.quality;
+        REQUIRE(got.force_closed == ref.force_closed);
+        REQUIRE(std::abs(got.quality - ref.quality) <= 1e-11 * scale);
+        if (hint == &facet_only && warm && cold && warm->solver == Solver::Epa &&
+            cold->solver == Solver::Epa) {
+          smaller += warm->facets < cold->facets;
+          larger += warm->facets > cold->facets;
+        }
+      }
+    }
+  }
+  INFO("compared " << compared << ", bit-identical " << bitwise << "; facet-only polytopes "
+                   << smaller << " smaller, " << larger << " larger than cold");
+  CHECK(compared > 500);
+  CHECK(bitwise >= compared - compared / 1000);
+  CHECK(smaller > larger);
+}
+
 TEST_CASE("a hint that does not fit changes nothing") {
   // Hints from unrelated grasps, and corrupted ones (indices out of range, negative or NaN
   // weights, a wrong row count), only cost time: the answers are those of the cold search.
