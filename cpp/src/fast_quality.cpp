@@ -213,9 +213,7 @@ int pair_side(const Wrenches& w, const ContactLayout& layout, Index i, Index j) 
 }
 
 bool face_normal(const Wrenches& w, const int* face, Vec6& normal) {
-  Eigen::Matrix<double, 6, 6> rows;
-  for (int k = 0; k < 6; ++k) rows.row(k) = w.row(face[k]);
-  const Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> lu(rows);
+  const Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> lu(face_rows(w, face));
   if (!(std::abs(lu.determinant()) > 0.0)) return false;
   const Vec6 a = lu.solve(Vec6::Ones());
   const double norm = a.norm();

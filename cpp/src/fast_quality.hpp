@@ -82,6 +82,13 @@ bool pair_test_rejects(const Wrenches& w, const ContactLayout& layout);
 inline constexpr int kBothSides = 2;
 int pair_side(const Wrenches& w, const ContactLayout& layout, Index i, Index j);
 
+/// The six rows `face` of w as a 6 x 6 matrix.
+inline Eigen::Matrix<double, 6, 6> face_rows(const Wrenches& w, const int* face) {
+  Eigen::Matrix<double, 6, 6> rows;
+  for (int k = 0; k < 6; ++k) rows.row(k) = w.row(face[k]);
+  return rows;
+}
+
 /// Unit normal of the hyperplane {x : <a, x> = 1} through the six rows `face` of w (a / |a|,
 /// pointing away from the origin's side), or false where they are (nearly) linearly dependent.
 bool face_normal(const Wrenches& w, const int* face, Vec6& normal);

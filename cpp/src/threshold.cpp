@@ -13,12 +13,6 @@ namespace fgrasp::detail {
 namespace {
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 
-Mat6 face_rows(const Wrenches& w, const int* face) {
-  Mat6 m;
-  for (int k = 0; k < 6; ++k) m.row(k) = w.row(face[k]);
-  return m;
-}
-
 // Every row of w at least -kVisibleRel * scale along the unit normal: conv W lies in that
 // half-space, so no ball about the origin wider than the slack fits, Q^ <= slack < band.
 bool supports(const Wrenches& w, const Vec6& normal) {
