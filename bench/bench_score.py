@@ -9,8 +9,8 @@
 robust: the same grasps (random 3-contact grasps force-closed somewhere below mu = 1.5, or with
 --population generic all grasps of sample_generic, most never force-closed) under four friction
 laws. Reference: `fgrasp.robust_quality` with 256 nodes and the minimum friction
-to 1e-10. Candidate: `robust_quality` at its defaults (at most 6 nodes, minimum-friction
-brackets down to 1e-4 of probability; no quantiles, as Monte Carlo gives none). Baseline:
+to 1e-10. Candidate: `robust_quality` at its defaults (at most 5 nodes, minimum-friction
+brackets down to P_TOL = 1e-3 of probability; no quantiles, as Monte Carlo gives none). Baseline:
 Dex-Net's estimator, the mean of Q at 25 draws of the law clipped at 0 (P(force closure) as the
 fraction of draws with Q > 0). One thread each, timed in three alternating pairs (Monte Carlo,
 then exact), best of each; "time x" is exact over Monte Carlo; error = |estimate - reference|

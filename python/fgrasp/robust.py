@@ -7,9 +7,10 @@ distribution function F and quantile function F^-1:
 - the probability of force closure is ``P(mu >= mu_min) = 1 - F(mu_min)``;
 - a quantile of ``Q_mu`` is ``Q`` at ``mu``'s quantile, ``Q(F^-1(alpha))``;
 - the expectation ``E[Q_mu] = integral_0^1 Q(F^-1(p)) dp`` integrates a non-decreasing
-  function of ``p`` that is 0 below ``p_0 = F(mu_min)``: Gauss-Legendre nodes on
-  ``[p_0, 1)`` give the value, and the same nodes, by monotonicity, a certified bracket
-  (``expected_quality_bounds``), refined until it is narrower than ``tol``.
+  function of ``p`` that is 0 below ``p_0 = F(mu_min)``: Gauss nodes on ``[p_0, 1)`` give the
+  value (Gauss-Jacobi with the weight ``p - p_0`` where ``Q`` vanishes at ``p_0``), and the same
+  nodes, by monotonicity, a certified bracket (``expected_quality_bounds``), refined until it is
+  narrower than ``tol``.
 
 Friction values below 0 (a law with support there, like Dex-Net's Gaussian) count as 0: the
 grasp's quality without friction. ``docs/algorithms/robust.md`` derives the bracket.
@@ -17,11 +18,13 @@ grasp's quality without friction. ``docs/algorithms/robust.md`` derives the brac
 
 from __future__ import annotations
 
+import functools
 import itertools
 from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+from scipy.special import roots_jacobi
 
 from fgrasp import _validate as v
 from fgrasp.constants import EDGES, MAX_MAGNITUDE, METHOD, MU_MAX, TORQUE_SCALE
@@ -39,13 +42,15 @@ _SEARCH_AFTER = 3
 left finish in one core call (most are proved by then; the rest would pay a Python round
 each for the few steps they take)."""
 ROBUST_MIN_FRICTION_TOL = 1e-6
-P_TOL = 1e-4
-"""The minimum-friction bisection inside `robust_quality` also stops a bracket holding less
-probability than this: the error of ``p_force_closure`` is below it."""
 """Default bisection tolerance of the minimum friction inside `robust_quality`."""
-NODES = 6
-"""Default Gauss-Legendre nodes: 35-220x more accurate than 25-sample Monte Carlo in E[Q] on
-random 3-contact grasps, for the laws of ``bench/bench_score.py`` (bench/RESULTS.md)."""
+P_TOL = 1e-3
+"""Default probability tolerance of `robust_quality` (``p_tol``): the minimum-friction search
+stops at the law's ``1 - P_TOL`` quantile and at brackets holding less probability than this, so
+``p_force_closure`` is within it of exact (docs/algorithms/robust.md, "The minimum friction")."""
+NODES = 5
+"""Default Gauss nodes for a grasp closed over the whole law: 16-150x more accurate than
+25-sample Monte Carlo in E[Q] on random 3-contact grasps, for the laws of
+``bench/bench_score.py`` (bench/RESULTS.md)."""
 
 
 @dataclass(frozen=True)
@@ -108,6 +113,7 @@ def robust_quality(
     nodes: int = NODES,
     min_friction: npt.ArrayLike | None = None,
     min_friction_tol: float = ROBUST_MIN_FRICTION_TOL,
+    p_tol: float = P_TOL,
     mu_max: float = MU_MAX,
     edges: int = EDGES,
     center: npt.ArrayLike | None = None,
@@ -128,27 +134,33 @@ def robust_quality(
     levels : (K,) float in (0, 1)
         The quantile levels of ``Q_mu`` to report (may be empty).
     tol : float, optional
-        Refine the expectation (doubling the Gauss-Legendre nodes, at most 1024) until its
-        certified bracket (``expected_quality_bounds``) is at most ``2 tol`` wide. By default
-        the nodes are used once and no bracket is computed: the Gauss-Legendre value is far more
-        accurate than the bracket of the same nodes.
+        Refine the expectation (doubling the Gauss nodes, at most 1024) until its certified
+        bracket (``expected_quality_bounds``) is at most ``2 tol`` wide. By default the nodes
+        are used once and no bracket is computed: the Gauss value is far more accurate than the
+        bracket of the same nodes.
     nodes : int
-        Gauss-Legendre nodes (>= 2) on ``[F(min_friction), 1 - TAIL]`` for a grasp closed over
-        the whole law, fewer as ``p_force_closure`` is smaller; for a law unbounded above they
-        are crowded towards the top to cancel its steep quantile (``docs/algorithms/robust.md``).
+        Gauss nodes (>= 2) on ``[F(min_friction), 1 - TAIL]`` for a grasp closed over the whole
+        law, fewer as ``p_force_closure`` is smaller (down to 1 where ``Q`` vanishes at the
+        interval's start, 2 otherwise); for a law unbounded above they are crowded towards the
+        top to cancel its steep quantile (``docs/algorithms/robust.md``).
     min_friction : (N,) float, optional
         The grasps' minimum friction if already known (`fgrasp.min_friction` with the same
         options and an ``mu_max`` at least the law's ``1 - TAIL`` quantile); saves its bisection.
     min_friction_tol : float
         Tolerance of the minimum-friction bisection otherwise; a bracket also stops when it
-        holds less than ``P_TOL`` (1e-4) of the law's probability. ``p_force_closure`` is then
-        a lower bound within ``P_TOL`` of the exact value;
+        holds less than ``p_tol`` of the law's probability. ``p_force_closure`` is then
+        a lower bound within ``p_tol`` of the exact value;
         ``E[Q_mu]`` moves far less, as ``Q`` is 0 at the threshold. ``min_friction`` is then
         only as precise as ``p_force_closure`` needs; pass `fgrasp.min_friction` in for more.
+    p_tol : float in (0, 0.5)
+        The probability tolerance of the search (default ``P_TOL`` = 1e-3): it stops at the
+        law's ``1 - p_tol`` quantile, and a grasp not force-closed there has
+        ``min_friction = inf``, ``p_force_closure = 0`` and ``E[Q_mu] = 0``, within ``p_tol``
+        (times ``Q`` at the law's top) of exact.
     mu_max : float
-        Upper end of the minimum-friction search (it also stops at the law's ``1 - P_TOL``
+        Upper end of the minimum-friction search (it also stops at the law's ``1 - p_tol``
         quantile); grasps not force-closed there have ``min_friction = inf`` and
-        ``p_force_closure = 0``, within ``P_TOL`` of exact.
+        ``p_force_closure = 0``.
     edges, center, torque_scale, tangents, method, threads
         As in `fgrasp.quality`.
     **contact_model
@@ -166,20 +178,23 @@ def robust_quality(
     tol = None if tol is None else v.positive(tol, "tol", None)
     nodes = v.integer(nodes, "nodes", 2, _MAX_NODES)
     mu_max = v.positive(mu_max, "mu_max", MAX_MAGNITUDE)
+    p_tol = v.positive(p_tol, "p_tol", None)
+    if not p_tol < 0.5:
+        raise v.fail("p_tol", "a probability tolerance in (0, 0.5)", p_tol)
     options = _options(edges, torque_scale, method, contact_model)
     g = v.grasp_batch(contacts, normals, center, tangents)
     count = len(g)
 
-    # A grasp not closed at the law's 1 - P_TOL quantile has P < P_TOL and E[Q] below P_TOL
+    # A grasp not closed at the law's 1 - p_tol quantile has P < p_tol and E[Q] below p_tol
     # times Q at the top: 0 within the tolerance, so the search stops there.
-    top_mu = float(_mu_at(law, np.array([1.0 - P_TOL]))[0])
+    top_mu = float(_mu_at(law, np.array([1.0 - p_tol]))[0])
     if min_friction is not None:
         mu_min = v.real_array(min_friction, "min_friction").reshape(-1)
         if mu_min.shape != (count,) or np.any(np.isnan(mu_min) | (mu_min < 0)):
             raise v.fail("min_friction", f"{count} values >= 0 (inf: never closed)", mu_min)
     elif min(mu_max, top_mu) > 0:
         tol_mu = v.positive(min_friction_tol, "min_friction_tol", None)
-        mu_min = _min_friction(g, law, min(mu_max, top_mu), tol_mu, options, threads)
+        mu_min = _min_friction(g, law, min(mu_max, top_mu), tol_mu, p_tol, options, threads)
     else:
         mu_min = np.full(count, np.inf)
     # P(max(mu, 0) < mu_min): draws below 0 count as 0, closed when mu_min is 0.
@@ -192,7 +207,7 @@ def robust_quality(
     bounds = np.zeros((count, 2))
     mu_levels = _mu_at(law, lv)
     todo = np.flatnonzero(p_fc > 0)
-    n_nodes = _nodes_for(nodes, p_fc[todo])
+    n_nodes = _nodes_for(nodes, p_fc[todo], p0[todo] > 0)
     first = True
     while len(todo):
         extra = mu_levels if first else np.zeros(0)
@@ -234,11 +249,11 @@ def robust_quality_on(surface, coords: npt.ArrayLike, friction, **kwargs) -> Rob
     return robust_quality(points, normals, friction, center=center, tangents=tangents, **kwargs)
 
 
-def _min_friction(g, law, mu_max: float, tol: float, options, threads) -> np.ndarray:
+def _min_friction(g, law, mu_max: float, tol: float, p_tol: float, options, threads):
     """`fgrasp.min_friction` by bisection in the law's probability: each test is at the law's
     quantile halfway (in probability) through the bracket, and a bracket stops when it holds
-    less than ``P_TOL`` of the probability or is ``tol`` wide. ``p_force_closure`` is then
-    within ``P_TOL`` of exact, and the tests land where the law has its mass: on a wide or
+    less than ``p_tol`` of the probability or is ``tol`` wide. ``p_force_closure`` is then
+    within ``p_tol`` of exact, and the tests land where the law has its mass: on a wide or
     heavy-tailed law they avoid the large friction values where force closure costs most. Open
     tests also predict and prove the threshold, as in `fgrasp.min_friction`."""
     from fgrasp.sensitivity import (
@@ -262,15 +277,15 @@ def _min_friction(g, law, mu_max: float, tol: float, options, threads) -> np.nda
         # Where the law's quantile does not split the bracket (no mass left in it, or at the
         # ends of its support), halve it in friction instead.
         mid = np.where((mid > lo) & (mid < hi), mid, 0.5 * (lo + hi))
-        active = np.flatnonzero((hi - lo > tol) & (f_hi - f_lo > P_TOL) & (mid > lo) & (mid < hi))
+        active = np.flatnonzero((hi - lo > tol) & (f_hi - f_lo > p_tol) & (mid > lo) & (mid < hi))
         if len(active) == 0:
             break
         lo_was, hi_was = lo[active], hi[active]
         if rounds == _SEARCH_AFTER:
             # The grasps no prediction has proved yet finish in one core call, halving in
-            # friction down to the width that holds P_TOL / 2 at the bracket's mean density (a
+            # friction down to the width that holds p_tol / 2 at the bracket's mean density (a
             # bracket the law is steeper in goes on in probability below).
-            width = np.maximum(tol, 0.5 * P_TOL * (hi_was - lo_was) / (f_hi - f_lo)[active])
+            width = np.maximum(tol, 0.5 * p_tol * (hi_was - lo_was) / (f_hi - f_lo)[active])
             lo[active], hi[active] = _closure_search(
                 g.subset(idx[active]), lo_was, hi_was, width, tol, options, threads
             )
@@ -299,23 +314,40 @@ def _options(edges, torque_scale, method, contact_model: dict) -> QualityOptions
         raise v.fail("contact_model", "keywords of fgrasp.quality", unknown) from None
 
 
-def _nodes_for(nodes: int, width: np.ndarray) -> np.ndarray:
-    """Gauss-Legendre nodes per grasp: ``nodes`` scaled by ``width^(2/3)`` (the probability
-    left above ``F(mu_min)``), rounded up to ``nodes`` over a power of two, at least 2. The
-    rule's error falls like ``n^-1.5`` on these piecewise smooth integrands and grows with the
-    width, so every grasp gets about the absolute accuracy of ``nodes`` nodes
-    over the whole law, and a grasp closed only in the law's tail costs few evaluations."""
+def _nodes_for(nodes: int, width: np.ndarray, zero_start: np.ndarray) -> np.ndarray:
+    """Gauss nodes per grasp: ``nodes`` scaled by ``width^(2/3)`` (the probability left above
+    ``F(mu_min)``), rounded up to ``nodes`` over a power of two, at least 1 where ``Q``
+    vanishes at the interval's start (``zero_start``: one Gauss-Jacobi node is exact for
+    quadratics through that zero) and 2 elsewhere. The rule's error falls like ``n^-1.5`` on
+    these piecewise smooth integrands and grows with the width, so every grasp gets about the
+    absolute accuracy of ``nodes`` nodes over the whole law, and a grasp closed only in the
+    law's tail costs few evaluations."""
     scaled = nodes * np.cbrt(np.asarray(width, dtype=float) ** 2)
     steps = np.floor(np.log2(np.maximum(nodes / np.maximum(scaled, 1e-300), 1.0)))
-    return np.maximum(2, nodes // (2 ** np.minimum(steps, 30)).astype(int))
+    least = np.where(zero_start, 1, 2)
+    return np.maximum(least, nodes // (2 ** np.minimum(steps, 30)).astype(int))
+
+
+@functools.lru_cache(maxsize=64)
+def _rule(k: int, zero_start: bool) -> tuple[np.ndarray, np.ndarray]:
+    """``k`` nodes and weights on [-1, 1] for ``integral f``: Gauss-Legendre, or, where
+    ``f(-1) = 0`` (``zero_start``), Gauss-Jacobi for the weight ``1 + x`` applied to
+    ``f / (1 + x)``, exact for polynomials ``f`` of degree ``2k`` vanishing at -1 (one degree
+    more than Gauss-Legendre, from a value known for free)."""
+    if zero_start:
+        x, w = roots_jacobi(k, 0.0, 1.0)
+        return x, w / (1.0 + x)
+    return np.polynomial.legendre.leggauss(k)
 
 
 def _expectation(g, law, p0, n, extra, with_bounds: bool, options, threads):
-    """E[Q] over [p0, 1 - TAIL] with ``n[i]`` Gauss-Legendre nodes for grasp i, Q at the
-    friction values ``extra`` shared by all grasps and, ``with_bounds``, the monotone bracket
-    of the same nodes (Q is non-decreasing in p, so over each cell between nodes it lies
-    between its values at the cell's ends; at p0 it is taken as 0, at the top it costs one
-    more value), all in one core call."""
+    """E[Q] over [p0, 1 - TAIL] with ``n[i]`` Gauss nodes for grasp i (`_rule`: Gauss-Jacobi
+    where ``p0 > 0``, as Q is 0 at the threshold there; at ``p0 = 0`` the interval starts at
+    the law's lowest friction, where Q need not vanish), Q at the friction values ``extra``
+    shared by all grasps and, ``with_bounds``, the monotone bracket of the same nodes (Q is
+    non-decreasing in p, so over each cell between nodes it lies between its values at the
+    cell's ends; at p0 it is taken as 0, at the top it costs one more value), all in one core
+    call."""
     top = 1.0 - TAIL
     count = len(p0)
     n = np.asarray(n, dtype=int)
@@ -324,9 +356,12 @@ def _expectation(g, law, p0, n, extra, with_bounds: bool, options, threads):
     offsets = np.concatenate([[0], np.cumsum(per)])
     mus = np.empty(offsets[-1])
     weights = []
-    for k in np.unique(n):
-        rows = np.flatnonzero(n == k)
-        x, w = np.polynomial.legendre.leggauss(int(k))
+    zero_start = p0 > 0
+    for k, zero in itertools.product(np.unique(n), (False, True)):
+        rows = np.flatnonzero((n == k) & (zero_start == zero))
+        if len(rows) == 0:
+            continue
+        x, w = _rule(int(k), zero)
         span = (top - p0[rows])[:, None]
         t = 0.5 * (x[None, :] + 1.0)
         if unbounded:

@@ -34,7 +34,7 @@ def _q_on(c, n, mus):
 def test_against_brute_force_quadrature(closed_grasps, law):
     c, n = closed_grasps
     r = fgrasp.robust_quality(c, n, law)
-    fine = fgrasp.robust_quality(c, n, law, nodes=64, levels=())
+    fine = fgrasp.robust_quality(c, n, law, nodes=64, levels=(), p_tol=1e-6)
     bracketed = fgrasp.robust_quality(c, n, law, tol=1e-3, levels=())
     assert r.expected_quality_bounds is None
     p = (np.arange(2000) + 0.5) / 2000  # midpoint rule in the law's probability
@@ -115,10 +115,17 @@ def test_precomputed_min_friction_gives_the_same_metrics(closed_grasps):
     law = stats.norm(0.5, 0.1)
     mf = fgrasp.min_friction(c, n)
     a = fgrasp.robust_quality(c, n, law, min_friction=mf)
-    b = fgrasp.robust_quality(c, n, law)
+    b = fgrasp.robust_quality(c, n, law, p_tol=1e-5)
     np.testing.assert_allclose(a.expected_quality, b.expected_quality, atol=1e-6)
-    np.testing.assert_allclose(a.p_force_closure, b.p_force_closure, atol=1e-4)
+    np.testing.assert_allclose(a.p_force_closure, b.p_force_closure, atol=1e-5)
     assert np.all(b.p_force_closure <= a.p_force_closure + 1e-12)  # a certified lower bound
+    # The default tolerance: P within P_TOL, and E[Q] within P_TOL times Q at the law's top
+    # (a grasp closed only above the law's 1 - P_TOL quantile counts as never closed).
+    d = fgrasp.robust_quality(c, n, law)
+    q_top = np.asarray(fgrasp.quality(c, n, law.ppf(1 - TAIL)))
+    assert np.all(np.abs(d.p_force_closure - a.p_force_closure) <= P_TOL)
+    assert np.all(np.abs(d.expected_quality - a.expected_quality) <= P_TOL * q_top + 1e-6)
+    assert np.all(d.p_force_closure <= a.p_force_closure + 1e-12)
 
 
 def test_on_surfaces_and_meshes():
@@ -167,6 +174,35 @@ def test_bad_arguments_name_themselves(closed_grasps):
         fgrasp.robust_quality(c, n, stats.norm(0.5, 0.1), min_friction=[0.1])
     with pytest.raises(ValueError, match="contact_model"):
         fgrasp.robust_quality(c, n, stats.norm(0.5, 0.1), no_such_option=1)
+    for bad in (0.0, -1e-3, 0.5, np.nan):
+        with pytest.raises(ValueError, match="p_tol"):
+            fgrasp.robust_quality(c, n, stats.norm(0.5, 0.1), p_tol=bad)
+
+
+@pytest.mark.parametrize("k", [1, 2, 3, 5, 8])
+def test_quadrature_rules_are_exact_to_their_degree(k):
+    """Gauss-Legendre integrates degree 2k - 1 exactly; the Gauss-Jacobi rule used where Q
+    vanishes at the interval's start integrates degree 2k exactly for polynomials with that
+    zero, one degree more, and neither is exact one degree beyond (the bound is attained)."""
+    from numpy.polynomial import polynomial as P
+
+    def exact(coef):  # integral over [-1, 1]
+        anti = P.polyint(coef)
+        return P.polyval(1.0, anti) - P.polyval(-1.0, anti)
+
+    rng = np.random.default_rng(k)
+    for zero, degree in ((False, 2 * k - 1), (True, 2 * k)):
+        x, w = fgrasp.robust._rule(k, zero)
+        assert len(x) == k and np.all(np.diff(x) > 0) and np.all(w > 0)
+        for d in (degree, degree + 1):
+            coef = rng.normal(size=d + 1)
+            if zero:  # f(x) = (1 + x) g(x), g of degree d - 1
+                coef = P.polymul([1.0, 1.0], coef[:d])
+            err = abs(np.dot(w, P.polyval(x, coef)) - exact(coef))
+            if d == degree:
+                assert err <= 1e-13 * np.abs(coef).sum()
+            else:
+                assert err > 1e-8
 
 
 @pytest.mark.parametrize(
@@ -232,7 +268,7 @@ def test_soft_contacts_against_brute_force_quadrature(closed_grasps, soft):
     for i in range(len(c)):
         q = np.asarray(fgrasp.quality(c[i], n[i], mu, **soft))
         assert r.expected_quality[i] == pytest.approx(q.mean(), rel=1e-3, abs=1e-6)
-        assert r.p_force_closure[i] == pytest.approx(1 - law.cdf(mf[i]), abs=1e-4)
+        assert r.p_force_closure[i] == pytest.approx(1 - law.cdf(mf[i]), abs=P_TOL)
         assert r.p_force_closure[i] == pytest.approx((q > 0).mean(), abs=3e-3)
         for level, value in zip(r.levels, r.quantiles[i]):
             at = fgrasp.quality(c[i], n[i], max(law.ppf(level), 0.0), **soft)
