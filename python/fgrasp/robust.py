@@ -336,8 +336,12 @@ def _rule(k: int, zero_start: bool) -> tuple[np.ndarray, np.ndarray]:
     more than Gauss-Legendre, from a value known for free)."""
     if zero_start:
         x, w = roots_jacobi(k, 0.0, 1.0)
-        return x, w / (1.0 + x)
-    return np.polynomial.legendre.leggauss(k)
+        w = w / (1.0 + x)
+    else:
+        x, w = np.polynomial.legendre.leggauss(k)
+    x.setflags(write=False)  # cached: shared by every call
+    w.setflags(write=False)
+    return x, w
 
 
 def _expectation(g, law, p0, n, extra, with_bounds: bool, options, threads):
