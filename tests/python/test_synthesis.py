@@ -312,3 +312,56 @@ def test_stencil_batches_warm_start_to_the_same_values():
         scale = np.abs(alone).max() + 1.0
         assert np.abs(grouped - alone).max() <= 1e-11 * scale
         assert np.mean(grouped == alone) >= 0.99
+
+
+class _Counted:
+    """A built-in objective seen through a wrapper that counts the grasps it evaluates; with
+    ``reuse=False`` it hides ``per_grasp``, so the ascent evaluates every grasp at every step."""
+
+    def __init__(self, inner, reuse: bool):
+        self.inner, self.rows = inner, 0
+        self.accepts_similar = getattr(inner, "accepts_similar", False)
+        if reuse:
+            self.per_grasp = inner.per_grasp
+
+    def __call__(self, coords, **kwargs):
+        self.rows += len(coords)
+        return self.inner(coords, **kwargs)
+
+    def value_and_gradient(self, coords):
+        self.rows += len(coords)
+        return self.inner.value_and_gradient(coords)
+
+
+@pytest.mark.parametrize("gradient", ["analytic", "fd"])
+@pytest.mark.parametrize("what", ["F_0.2", "F_0.6", "Phi"])
+def test_grasps_that_stay_put_are_not_evaluated_again(what, gradient):
+    # A grasp on a plateau (zero gradient) stays where it is, and its next value and step are
+    # the same: the ascent reuses them. Everything it returns must be what evaluating every
+    # grasp at every step gives, bit for bit, with fewer evaluations.
+    from fgrasp.options import QualityOptions
+    from fgrasp.synthesis.objectives import PhiObjective, SignedQuality
+
+    s = SURFACES["box"]
+    x = _triples("box", 7, seed=21)
+    if what == "Phi":  # the grasps not force-closed at 0.6 sit on its Phi = 0 plateau
+        make = lambda: PhiObjective(s, 0.6, 0.2, 1.0, 20, QualityOptions(), None)  # noqa: E731
+        steps, delta = 30, 0.002
+    else:
+        make = lambda: SignedQuality(s, float(what[2:]), QualityOptions(), None)  # noqa: E731
+        steps, delta = 30, 0.05
+    runs = {}
+    for reuse in (False, True):
+        objective = _Counted(make(), reuse)
+        r = sy.gradient_ascent(
+            objective, x, steps=steps, delta=delta, surface=s, gradient=gradient,
+            return_trajectory=True, return_values=True,
+        )  # fmt: skip
+        runs[reuse] = (r, objective.rows)
+    (every, rows_every), (reused, rows_reused) = runs[False], runs[True]
+    assert np.array_equal(every.coords, reused.coords)
+    assert np.array_equal(every.trajectory, reused.trajectory)
+    assert np.array_equal(every.values, reused.values)
+    still = np.all((np.diff(every.trajectory, axis=0) == 0).reshape(steps, len(x), -1), axis=2)
+    assert still[:-1].any()  # some grasp stays put before the last step: reuse is tested
+    assert rows_reused < rows_every

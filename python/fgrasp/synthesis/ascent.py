@@ -112,16 +112,35 @@ def run_ascent(
     bar,
     gradient: str = "analytic",
 ) -> np.ndarray:
-    """The loop of `gradient_ascent` on checked arguments; appends iterates and values."""
+    """The loop of `gradient_ascent` on checked arguments; appends iterates and values.
+
+    For an objective that declares itself a function of each grasp alone (``per_grasp``, as
+    the built-in ones do), a grasp whose step left it where it was (a zero gradient: the
+    ``Q^ = 0`` plateau, about a quarter of Algorithm 1's steps) has the same value and step at
+    the next iterate, so it is not evaluated again until it moves."""
     G = len(x)
+    value = d = None
+    reuse = bool(getattr(objective, "per_grasp", False))
+    still = np.zeros(G, dtype=bool)  # grasps at the point of their last evaluation
     for _ in range(steps):
         if G == 0:
             break
-        value, grad = value_and_gradient(domain, objective, x, h, scheme, gradient)
-        d = direction(domain, x, value, grad, rule)
+        if not still.any():
+            value, grad = value_and_gradient(domain, objective, x, h, scheme, gradient)
+            d = direction(domain, x, value, grad, rule)
+        else:
+            rows = np.flatnonzero(~still)
+            value, d = value.copy(), d.copy()
+            if len(rows):
+                xr = x[rows]
+                value[rows], grad = value_and_gradient(domain, objective, xr, h, scheme, gradient)
+                d[rows] = direction(domain, xr, value[rows], grad, rule)
         if values is not None:
             values.append(value)  # the value at the iterate the step starts from
-        x = domain.canonical(domain.displace(x, delta * d)[0])
+        moved = domain.canonical(domain.displace(x, delta * d)[0])
+        if reuse:
+            still = np.all((moved == x).reshape(G, -1), axis=1)
+        x = moved
         if trajectory is not None:
             trajectory.append(x)
         bar.update(1)

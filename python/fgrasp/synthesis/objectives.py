@@ -53,6 +53,7 @@ class SignedQuality:
     """
 
     accepts_similar = True
+    per_grasp = True  # each grasp's value depends on it alone (the ascent may reuse it)
 
     def __init__(
         self, surface: ContactSurface, mu: float, options: QualityOptions, threads: int | None
@@ -94,6 +95,8 @@ class PhiObjective:
     arguments), with its exact gradient in local tangent coordinates (`fgrasp.phi_gradient`
     through the contact frame): 0 on the ``Phi = 0`` plateau and where ``Phi = inf``; at a jump
     of ``S`` the one of the side the grasp is on."""
+
+    per_grasp = True  # each grasp's value depends on it alone (the ascent may reuse it)
 
     def __init__(self, surface, mu, a, b, n, options: QualityOptions | None, threads) -> None:
         self.surface, self.mu, self.a, self.b, self.n = surface, mu, a, b, n
