@@ -61,8 +61,8 @@ class RobustQuality:
     ----------
     min_friction : (N,) float
         The least mu at which each grasp is force-closed (`fgrasp.min_friction`), to the
-        precision ``p_force_closure`` needs; inf: not closed at the law's ``1 - P_TOL``
-        quantile (or at ``mu_max``), where ``P < P_TOL``.
+        precision ``p_force_closure`` needs; inf: not closed at the law's ``1 - p_tol``
+        quantile (or at ``mu_max``), where ``P < p_tol``.
     p_force_closure : (N,) float
         ``P(mu >= min_friction) = 1 - F(min_friction)``.
     expected_quality : (N,) float
