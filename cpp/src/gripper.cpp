@@ -11,6 +11,9 @@
 #ifdef _OPENMP
 #include <omp.h>
 #endif
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 namespace fgrasp {
 
@@ -109,8 +112,12 @@ OrientedBox swept_prism(const PadFrame& frame, const ParallelJawGeometry& g) {
 }
 
 PadClipper::PadClipper(const PadFrame& frame, const ParallelJawGeometry& g, int pad, bool patch,
-                       const Points3& face_normals)
-    : g_(g), face_normals_(face_normals), origin_(frame.origin), patch_(patch) {
+                       const Points3& face_normals, bool stop_on_cross)
+    : g_(g),
+      face_normals_(face_normals),
+      origin_(frame.origin),
+      patch_(patch),
+      stop_on_cross_(stop_on_cross) {
   const double side = pad == 0 ? 1.0 : -1.0;
   to_local_.row(0) = frame.axes.col(0).transpose();
   to_local_.row(1) = frame.axes.col(1).transpose();
@@ -123,57 +130,109 @@ PadClipper::PadClipper(const PadFrame& frame, const ParallelJawGeometry& g, int 
   patches_->clear();
 }
 
-void PadClipper::operator()(const FaceCorners& tri) {
+// Inlined into the tree's traversal (Bvh::descend), which calls it for every triangle of a leaf.
+[[gnu::always_inline]] inline void PadClipper::operator()(const FaceCorners& tri) {
   const double hw = 0.5 * g_.pad_width;
   // The prism's side planes (axis, bound, sign: keep sign * (x - bound) <= 0).
   const int axis[4] = {0, 0, 1, 1};
   const double bound[4] = {g_.depth_start, g_.depth_end, -hw, hw};
   const double sign[4] = {-1, 1, -1, 1};
   // Heights first: most triangles the tree hands over lie below the floor.
-  const Vec3 up = to_local_.row(2).transpose();
-  const double h[3] = {up.dot(tri.a - origin_), up.dot(tri.b - origin_), up.dot(tri.c - origin_)};
-  if (std::max({h[0], h[1], h[2]}) < floor_ || std::min({h[0], h[1], h[2]}) > half_) return;
-  ClipVertex a[kMaxClipped], b[kMaxClipped];
   const Vec3* corner[3] = {&tri.a, &tri.b, &tri.c};
+  const auto& m = to_local_;
+  double d[3][3], h[3];
   for (int k = 0; k < 3; ++k) {
-    const Vec3 d = *corner[k] - origin_;
-    a[k].local = {to_local_.row(0).dot(d), to_local_.row(1).dot(d), h[k]};
+    for (int i = 0; i < 3; ++i) d[k][i] = (*corner[k])[i] - origin_[i];
+    h[k] = d[k][0] * m(2, 0) + d[k][1] * m(2, 1) + d[k][2] * m(2, 2);
+  }
+  const double h_lo = std::min({h[0], h[1], h[2]}), h_hi = std::max({h[0], h[1], h[2]});
+  if (h_hi < floor_ || h_lo > half_) return;
+  ClipVertex a[kMaxClipped], b[kMaxClipped];
+  // Outcodes: bit p where a corner lies outside side plane p.
+#ifdef __SSE2__
+  // Both coordinates against both bounds in two compares: low bounds give bits 0 (approach) and
+  // 1 (third), high bounds bits 2 and 3; the planes are numbered low approach, high approach,
+  // low third, high third.
+  const __m128d low = _mm_set_pd(bound[2], bound[0]), high = _mm_set_pd(bound[3], bound[1]);
+  auto outcode = [&](const Vec3& x) {
+    const __m128d v = _mm_loadu_pd(x.data());
+    const unsigned below = unsigned(_mm_movemask_pd(_mm_cmplt_pd(v, low)));
+    const unsigned above = unsigned(_mm_movemask_pd(_mm_cmpgt_pd(v, high)));
+    return (below & 1u) | (above & 1u) << 1 | (below & 2u) << 1 | (above & 2u) << 2;
+  };
+#else
+  auto outcode = [&](const Vec3& x) {
+    return unsigned(x[0] < bound[0]) | unsigned(x[0] > bound[1]) << 1 |
+           unsigned(x[1] < bound[2]) << 2 | unsigned(x[1] > bound[3]) << 3;
+  };
+#endif
+  unsigned any = 0, all = 0xf;
+  for (int k = 0; k < 3; ++k) {
+    a[k].local = {d[k][0] * m(0, 0) + d[k][1] * m(0, 1) + d[k][2] * m(0, 2),
+                  d[k][0] * m(1, 0) + d[k][1] * m(1, 1) + d[k][2] * m(1, 2), h[k]};
     a[k].bary = Vec3::Unit(k);
+    const unsigned code = outcode(a[k].local);
+    any |= code;
+    all &= code;
   }
-  for (int p = 0; p < 4; ++p) {
-    bool outside = true;
-    for (int k = 0; k < 3; ++k) outside &= sign[p] * (a[k].local[axis[p]] - bound[p]) > 0;
-    if (outside) return;
-  }
+  if (all) return;  // every corner outside one side plane
   int n = 3;
   ClipVertex *poly = a, *spare = b;
   auto clip = [&](int axis, double bound, double sign) {
-    bool inside = true;
-    for (int k = 0; k < n; ++k) inside &= sign * (poly[k].local[axis] - bound) <= 0;
-    if (inside) return;
     n = clip_polygon(poly, n, axis, bound, sign, spare);
     std::swap(poly, spare);
   };
-  // The floor first (for the prism's far end where it is lower): what lies below it cannot
-  // matter, and cutting it off early leaves less to clip. It stays below the open face, so a
-  // triangle crossing that is still seen to.
-  clip(2, std::min(std::max(floor_, -half_), half_ - 2 * cross_), -1.0);
-  for (int p = 0; p < 4 && n > 0; ++p) clip(axis[p], bound[p], sign[p]);
-  if (n == 0) return;
-  double lo = kInf, hi = -kInf;
-  for (int k = 0; k < n; ++k) {
-    lo = std::min(lo, poly[k].local[2]);
-    hi = std::max(hi, poly[k].local[2]);
+  double lo = h_lo, hi = h_hi;
+  if (any) {
+    // Only the planes some corner lies outside of: what the others would cut off is at most
+    // rounding, since clipping makes convex combinations of the corners. The floor first (for
+    // the prism's far end where it is lower): what lies below it cannot matter, and cutting it
+    // off early leaves less to clip. It stays below the open face, so a triangle crossing that
+    // is still seen to. A triangle inside the pad's column skips it: only the side planes gain
+    // from it, and the patch is cut at its own limit in finish().
+    const double cut = std::min(std::max(floor_, -half_), half_ - 2 * cross_);
+    if (h_lo < cut) {
+      clip(2, cut, -1.0);
+      // What is left above the floor may lie wholly outside a side plane, or inside more of
+      // them: clipping to a plane every corner is inside of changes nothing.
+      any = 0;
+      all = 0xf;
+      for (int k = 0; k < n; ++k) {
+        const unsigned code = outcode(poly[k].local);
+        any |= code;
+        all &= code;
+      }
+      if (all) return;  // also where nothing is left (n = 0)
+    }
+    for (int p = 0; p < 4 && n > 0; ++p)
+      if (any >> p & 1u) clip(axis[p], bound[p], sign[p]);
+    if (n == 0) return;
+    lo = kInf;
+    hi = -kInf;
+    for (int k = 0; k < n; ++k) {
+      lo = std::min(lo, poly[k].local[2]);
+      hi = std::max(hi, poly[k].local[2]);
+    }
   }
   // Within the pad's column, a triangle reaching both sides of its open face crosses it.
   sweep_.crossed |= hi > half_ + cross_ && lo < half_ - cross_;
-  clip(2, half_, 1.0);
-  if (n == 0) return;
-  const double facing = -face_normals_.row(tri.face).dot(up);  // < 0: the face faces the pad
+  if (stop_on_cross_ && sweep_.crossed) {
+    floor_ = kInf;
+    return;
+  }
+  if (hi > half_) {
+    clip(2, half_, 1.0);
+    if (n == 0) return;
+  }
+  const double facing = -face_normals_.row(tri.face).dot(up());  // < 0: the face faces the pad
+  // The first highest corner, by selects rather than branches.
   int top = 0;
-  for (int k = 1; k < n; ++k)
-    if (poly[k].local[2] > poly[top].local[2]) top = k;
-  const double height = poly[top].local[2];
+  double height = poly[0].local[2];
+  for (int k = 1; k < n; ++k) {
+    const bool higher = poly[k].local[2] > height;
+    top = higher ? k : top;
+    height = higher ? poly[k].local[2] : height;
+  }
   sweep_.gap = std::min(sweep_.gap, half_ - height);
   const bool better =
       height > best_height_ + tie_ || (height >= best_height_ - tie_ && facing < best_facing_);
@@ -190,7 +249,7 @@ void PadClipper::operator()(const FaceCorners& tri) {
   if (patch_ && facing < 0 && height >= floor_) {
     detail::PatchPolygon& q = patches_->emplace_back();
     q.count = n;
-    for (int k = 0; k < n; ++k) q.corners[k] = poly[k].local;
+    for (int k = 0; k < n; ++k) q.corners[k].local = poly[k].local;
   }
 }
 
@@ -202,9 +261,15 @@ PadSweep PadClipper::finish() const {
   double area = 0;
   Vec3 moment = Vec3::Zero();
   for (const PatchPolygon& q : *patches_) {
-    ClipVertex in[kMaxClipped], out[kMaxClipped];
-    for (int k = 0; k < q.count; ++k) in[k] = {q.corners[k], Vec3::Zero()};
-    const int n = clip_polygon(in, q.count, 2, limit, -1.0, out);
+    LocalVertex clipped[kMaxClipped];
+    const LocalVertex* out = q.corners;
+    int n = q.count;
+    bool above = true;
+    for (int k = 0; k < n; ++k) above &= out[k].local[2] >= limit;
+    if (!above) {
+      n = clip_polygon(q.corners, q.count, 2, limit, -1.0, clipped);
+      out = clipped;
+    }
     // A fan over the convex polygon, each triangle weighted by its area on the pad plane.
     for (int k = 1; k + 1 < n; ++k) {
       const Vec3 e1 = out[k].local - out[0].local, e2 = out[k + 1].local - out[0].local;
@@ -218,13 +283,18 @@ PadSweep PadClipper::finish() const {
   return s;
 }
 
+bool pad_allows_grasp(const PadSweep& s) {
+  return s.gap < kInf && !s.crossed && s.facing <= kLeavingTol;
+}
+
 void sweep_pads(const Mesh& mesh, const PadFrame& frame, const ParallelJawGeometry& g, bool patch,
-                PadSweep sweeps[2]) {
+                PadSweep sweeps[2], bool stop_when_invalid) {
   const OrientedBox prism = swept_prism(frame, g);
   for (int pad = 0; pad < 2; ++pad) {
-    PadClipper clipper(frame, g, pad, patch, mesh.face_normals());
+    PadClipper clipper(frame, g, pad, patch, mesh.face_normals(), stop_when_invalid);
     mesh.tree().descend(prism, clipper.up(), clipper);
     sweeps[pad] = clipper.finish();
+    if (stop_when_invalid && !pad_allows_grasp(sweeps[pad])) break;
   }
 }
 
@@ -264,10 +334,9 @@ PadContacts pad_contacts(const Mesh& mesh, const Eigen::Ref<const Poses>& poses,
     for (Index i = 0; i < n; ++i) {
       const detail::PadFrame frame = detail::pad_frame(poses.row(i).data(), g);
       detail::PadSweep sweep[2];
-      detail::sweep_pads(mesh, frame, g, rule == PadRule::flush, sweep);
+      detail::sweep_pads(mesh, frame, g, rule == PadRule::flush, sweep, true);
       bool valid = true;
-      for (const detail::PadSweep& s : sweep)
-        valid &= s.gap < kInf && !s.crossed && s.facing <= kLeavingTol;
+      for (const detail::PadSweep& s : sweep) valid &= detail::pad_allows_grasp(s);
       const double width = g.opening - sweep[0].gap - sweep[1].gap;
       valid &= width >= 0;  // the two first touches do not pass each other
       Vec3 point[2], normal[2];

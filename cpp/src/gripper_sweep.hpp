@@ -2,6 +2,7 @@
 // The exact pad sweep behind fgrasp::pad_contacts (docs/algorithms/grippers.md, "The exact
 // sweep"): triangles clipped to the prism both pads sweep, in the grasp frame's coordinates.
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 #include "fgrasp/gripper.hpp"
@@ -15,26 +16,32 @@ struct ClipVertex {
   Vec3 local, bary;
 };
 
+/// A polygon corner in the pad frame alone (what the flush patch keeps).
+struct LocalVertex {
+  Vec3 local;
+};
+
 /// The most corners a triangle keeps through the prism's six planes and the patch plane.
 inline constexpr int kMaxClipped = 10;
 
 /// Sutherland-Hodgman: the part of the convex polygon in[0..n) with sign * local[axis] <=
 /// sign * bound, written to out (at most n + 1 corners); returns its corner count. Corners made
-/// on the plane get local[axis] = bound exactly.
-inline int clip_polygon(const ClipVertex* in, int n, int axis, double bound, double sign,
-                        ClipVertex* out) {
+/// on the plane get local[axis] = bound exactly. Vertex is ClipVertex or LocalVertex.
+template <class Vertex>
+inline int clip_polygon(const Vertex* in, int n, int axis, double bound, double sign, Vertex* out) {
   int m = 0;
   // Edges (previous, current), so no index wraps around.
-  const ClipVertex* prev = &in[n - 1];
+  const Vertex* prev = &in[n - 1];
   double dp = sign * (prev->local[axis] - bound);
   for (int i = 0; i < n; ++i) {
-    const ClipVertex& cur = in[i];
+    const Vertex& cur = in[i];
     const double dc = sign * (cur.local[axis] - bound);
     if ((dp <= 0) != (dc <= 0)) {
       const double t = dp / (dp - dc);
-      ClipVertex& v = out[m++];
+      Vertex& v = out[m++];
       v.local = prev->local + t * (cur.local - prev->local);
-      v.bary = prev->bary + t * (cur.bary - prev->bary);
+      if constexpr (std::is_same_v<Vertex, ClipVertex>)
+        v.bary = prev->bary + t * (cur.bary - prev->bary);
       v.local[axis] = bound;
     }
     if (dc <= 0) out[m++] = cur;
@@ -58,8 +65,9 @@ OrientedBox swept_prism(const PadFrame& frame, const ParallelJawGeometry& grippe
 
 /// A clipped polygon that may belong to a pad's flush patch, in the pad's coordinates.
 struct PatchPolygon {
+  PatchPolygon() {}  // uninitialised: PadClipper writes the corners it keeps, no zeroing first
   int count;
-  Vec3 corners[kMaxClipped];
+  LocalVertex corners[kMaxClipped];
 };
 
 /// What one pad finds as it closes.
@@ -77,11 +85,14 @@ struct PadSweep {
 /// One pad's sweep over triangles given in any order (call it on each, then finish()). Pad 0
 /// closes along -closing, pad 1 along +closing; in the pad's coordinates (s, w, h), h = +-u is
 /// the height towards the pad, so its gap to a point is opening / 2 - h. floor() is the height
-/// below which no triangle can change the result (Bvh::descend prunes with it).
+/// below which no triangle can change the result (Bvh::descend prunes with it). With
+/// stop_on_cross, the first triangle that crosses the pad's open face ends the sweep (floor()
+/// becomes +inf): the grasp is invalid whatever else the pad meets, so the rest of the result
+/// is left as it stands.
 class PadClipper {
  public:
   PadClipper(const PadFrame& frame, const ParallelJawGeometry& gripper, int pad, bool patch,
-             const Points3& face_normals);
+             const Points3& face_normals, bool stop_on_cross = false);
   void operator()(const FaceCorners& triangle);
   double floor() const { return floor_; }
   /// The direction of increasing height in the mesh's frame.
@@ -92,8 +103,9 @@ class PadClipper {
   const ParallelJawGeometry& g_;
   const Points3& face_normals_;
   Vec3 origin_;
-  Eigen::Matrix3d to_local_;  // rows: approach, third, up
-  bool patch_;
+  // Rows: approach, third, up; row-major, so each row is a contiguous vector.
+  Eigen::Matrix<double, 3, 3, Eigen::RowMajor> to_local_;
+  bool patch_, stop_on_cross_;
   double half_, margin_, tie_, cross_;
   double floor_ = -std::numeric_limits<double>::infinity();
   double best_height_ = -std::numeric_limits<double>::infinity();
@@ -102,10 +114,17 @@ class PadClipper {
   std::vector<PatchPolygon>* patches_;  // candidates for the flush patch, this thread's list
 };
 
+/// Whether a pad's sweep allows a grasp: it touches, nothing crosses its open face, and it does
+/// not meet the object from inside (docs/algorithms/grippers.md, "Validity").
+bool pad_allows_grasp(const PadSweep& sweep);
+
 /// Both pads' sweeps: with the tree (pruned traversals), or over every triangle of `all` (the
-/// brute-force reference the tests hold the tree to).
+/// brute-force reference the tests hold the tree to). With stop_when_invalid (the tree only),
+/// a pad stops at the first crossing triangle and pad 1 is not swept where pad 0 does not allow
+/// the grasp (its sweep is left empty): what is kept is exactly what decides validity and, for
+/// a valid grasp, the whole result.
 void sweep_pads(const Mesh& mesh, const PadFrame& frame, const ParallelJawGeometry& gripper,
-                bool patch, PadSweep sweeps[2]);
+                bool patch, PadSweep sweeps[2], bool stop_when_invalid = false);
 void sweep_pads(const std::vector<FaceCorners>& all, const Points3& face_normals,
                 const PadFrame& frame, const ParallelJawGeometry& gripper, bool patch,
                 PadSweep sweeps[2]);

@@ -7,6 +7,9 @@
 #ifdef __SSE2__
 #include <emmintrin.h>
 #endif
+#ifdef FGRASP_AVX_NODE_TEST
+#include <immintrin.h>
+#endif
 
 namespace fgrasp::detail {
 
@@ -328,6 +331,64 @@ Bvh::Nearest Bvh::closest(const Vec3& p) const {
   }
   return best;
 }
+
+#ifdef FGRASP_AVX_NODE_TEST
+// Compiled for AVX whatever the build's flags, and called only where the processor has it: the
+// four children in one register instead of two halves. No FMA, so every product is rounded as
+// in the SSE2 test.
+__attribute__((target("avx"))) void four_box_tops_avx(const float (&bound)[2][3][4],
+                                                      const BoxQuery& q, double top[4]) {
+  const __m256d sign = _mm256_set1_pd(-0.0), one_half = _mm256_set1_pd(0.5);
+  __m256d gap[3], half[3];
+  __m256d apart = _mm256_setzero_pd();
+  const __m256d lo0 = _mm256_cvtps_pd(_mm_load_ps(bound[0][0]));
+  const __m256d hi0 = _mm256_cvtps_pd(_mm_load_ps(bound[1][0]));
+  for (int k = 0; k < 3; ++k) {
+    const __m256d lo = k ? _mm256_cvtps_pd(_mm_load_ps(bound[0][k])) : lo0;
+    const __m256d hi = k ? _mm256_cvtps_pd(_mm_load_ps(bound[1][k])) : hi0;
+    gap[k] = _mm256_sub_pd(_mm256_mul_pd(one_half, _mm256_add_pd(lo, hi)),
+                           _mm256_broadcast_sd(&q.center[k]));
+    half[k] = _mm256_mul_pd(one_half, _mm256_sub_pd(hi, lo));
+    apart = _mm256_or_pd(
+        apart, _mm256_cmp_pd(_mm256_andnot_pd(sign, gap[k]),
+                             _mm256_add_pd(half[k], _mm256_broadcast_sd(&q.reach[k])), _CMP_GT_OQ));
+  }
+  for (int j = 0; j < 3; ++j) {
+    __m256d along = _mm256_mul_pd(_mm256_broadcast_sd(&q.axes[0][j]), gap[0]);
+    __m256d node_reach = _mm256_mul_pd(_mm256_broadcast_sd(&q.abs_axes[0][j]), half[0]);
+    for (int k = 1; k < 3; ++k) {
+      along = _mm256_add_pd(along, _mm256_mul_pd(_mm256_broadcast_sd(&q.axes[k][j]), gap[k]));
+      node_reach =
+          _mm256_add_pd(node_reach, _mm256_mul_pd(_mm256_broadcast_sd(&q.abs_axes[k][j]), half[k]));
+    }
+    apart = _mm256_or_pd(
+        apart,
+        _mm256_cmp_pd(_mm256_andnot_pd(sign, along),
+                      _mm256_add_pd(_mm256_broadcast_sd(&q.half[j]), node_reach), _CMP_GT_OQ));
+  }
+  __m256d height = _mm256_mul_pd(gap[0], _mm256_broadcast_sd(&q.up[0]));
+  __m256d extent = _mm256_mul_pd(half[0], _mm256_broadcast_sd(&q.abs_up[0]));
+  for (int k = 1; k < 3; ++k) {
+    height = _mm256_add_pd(height, _mm256_mul_pd(gap[k], _mm256_broadcast_sd(&q.up[k])));
+    extent = _mm256_add_pd(extent, _mm256_mul_pd(half[k], _mm256_broadcast_sd(&q.abs_up[k])));
+  }
+  // An empty slot (lo > hi) has NaN centres, which no test rejects: its lo <= hi fails instead.
+  const __m256d keep = _mm256_andnot_pd(apart, _mm256_cmp_pd(lo0, hi0, _CMP_LE_OQ));
+  const __m256d miss = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
+  _mm256_storeu_pd(top, _mm256_or_pd(_mm256_and_pd(keep, _mm256_add_pd(height, extent)),
+                                     _mm256_andnot_pd(keep, miss)));
+}
+
+bool cpu_has_avx() {
+  static const bool avx = [] {
+    __builtin_cpu_init();  // may run before the constructor that fills in the CPU model
+    return __builtin_cpu_supports("avx") != 0;
+  }();
+  return avx;
+}
+#else
+bool cpu_has_avx() { return false; }
+#endif
 
 Bvh::Hit Bvh::first_hit(const Ray& ray) const {
   Hit best;

@@ -56,6 +56,25 @@ struct FaceCorners {
   Vec3 a, b, c;
 };
 
+/// What descend's node test needs of its query: the oriented box, its half extent along each
+/// world axis (reach), and the height direction `up`.
+struct BoxQuery {
+  double center[3], reach[3], half[3], up[3], abs_up[3];
+  double axes[3][3], abs_axes[3][3];  ///< [world axis][box axis]
+};
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define FGRASP_AVX_NODE_TEST 1
+/// The node test of Bvh::descend for four children at once in AVX: top[j] is child j's highest
+/// point along `up`, or -inf where it and the box are apart (or the slot is empty). The same
+/// operations in the same order as descend's SSE2 test, so the same bits. Call it only where
+/// cpu_has_avx() holds.
+void four_box_tops_avx(const float (&bound)[2][3][4], const BoxQuery& q, double top[4]);
+#endif
+/// Whether this processor runs AVX instructions and this build has the AVX node test (checked
+/// once).
+bool cpu_has_avx();
+
 class Bvh {
  public:
   Bvh() = default;
@@ -85,8 +104,9 @@ class Bvh {
   /// `up` (height (x - box.center) . up), and skips every node whose highest point lies below
   /// visit.floor(), a bound the visitor may raise as triangles come. It walks the four-wide
   /// nodes of the ray path (their float boxes are rounded outward, so a test that drops one
-  /// drops its double box too). The order depends on the tree alone, so the visits are the same
-  /// for any thread count.
+  /// drops its double box too), testing a node's four children at once in AVX where the
+  /// processor has it, two at a time in SSE2 elsewhere, with the same bits. The order depends on
+  /// the tree alone, so the visits are the same for any thread count.
   template <class Visitor>
   void descend(const OrientedBox& box, const Vec3& up, Visitor& visit) const;
 
@@ -168,6 +188,37 @@ void Bvh::descend(const OrientedBox& box, const Vec3& up, Visitor& visit) const 
   Entry stack[kDescendStack];
   int size = 0;
   stack[size++] = {0, 0, root_top};
+  BoxQuery bq;
+  for (int k = 0; k < 3; ++k) {
+    bq.center[k] = box.center[k];
+    bq.reach[k] = reach[k];
+    bq.half[k] = box.half[k];
+    bq.up[k] = up[k];
+    bq.abs_up[k] = abs_up[k];
+    for (int j = 0; j < 3; ++j) {
+      bq.axes[k][j] = box.axes(k, j);
+      bq.abs_axes[k][j] = abs_axes(k, j);
+    }
+  }
+  [[maybe_unused]] const bool avx = cpu_has_avx();
+#ifdef __SSE2__
+  // The query's numbers, broadcast once: the visitor is called between nodes, and the compiler
+  // cannot tell that it leaves `box` and `up` alone, so it would load them again for every node.
+  struct Broadcast {
+    __m128d center[3], reach[3], half[3], up[3], abs_up[3], axes[3][3], abs_axes[3][3];
+  } q;
+  for (int k = 0; k < 3; ++k) {
+    q.center[k] = _mm_set1_pd(bq.center[k]);
+    q.reach[k] = _mm_set1_pd(bq.reach[k]);
+    q.half[k] = _mm_set1_pd(bq.half[k]);
+    q.up[k] = _mm_set1_pd(bq.up[k]);
+    q.abs_up[k] = _mm_set1_pd(bq.abs_up[k]);
+    for (int j = 0; j < 3; ++j) {
+      q.axes[k][j] = _mm_set1_pd(bq.axes[k][j]);
+      q.abs_axes[k][j] = _mm_set1_pd(bq.abs_axes[k][j]);
+    }
+  }
+#endif
   while (size > 0) {
     const Entry e = stack[--size];
     if (e.top < visit.floor()) continue;
@@ -177,61 +228,73 @@ void Bvh::descend(const OrientedBox& box, const Vec3& up, Visitor& visit) const 
     }
     const RayNode& node = ray_nodes_[e.index];
     double top[kRayWidth];
-#ifdef __SSE2__
-    // Two children at a time, in double: top_of's operations, in its order.
-    for (int h = 0; h < kRayWidth; h += 2) {
-      auto load = [&](int side, int k) {
-        return _mm_cvtps_pd(_mm_castsi128_ps(
-            _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&node.bound[side][k][h]))));
-      };
-      const __m128d sign = _mm_set1_pd(-0.0), one_half = _mm_set1_pd(0.5);
-      __m128d gap[3], half[3];
-      __m128d apart = _mm_setzero_pd();
-      const __m128d lo0 = load(0, 0), hi0 = load(1, 0);
-      for (int k = 0; k < 3; ++k) {
-        const __m128d lo = k ? load(0, k) : lo0, hi = k ? load(1, k) : hi0;
-        gap[k] = _mm_sub_pd(_mm_mul_pd(one_half, _mm_add_pd(lo, hi)), _mm_set1_pd(box.center[k]));
-        half[k] = _mm_mul_pd(one_half, _mm_sub_pd(hi, lo));
-        apart = _mm_or_pd(apart, _mm_cmpgt_pd(_mm_andnot_pd(sign, gap[k]),
-                                              _mm_add_pd(half[k], _mm_set1_pd(reach[k]))));
-      }
-      for (int j = 0; j < 3; ++j) {
-        __m128d along = _mm_mul_pd(_mm_set1_pd(box.axes(0, j)), gap[0]);
-        __m128d node_reach = _mm_mul_pd(_mm_set1_pd(abs_axes(0, j)), half[0]);
-        for (int k = 1; k < 3; ++k) {
-          along = _mm_add_pd(along, _mm_mul_pd(_mm_set1_pd(box.axes(k, j)), gap[k]));
-          node_reach = _mm_add_pd(node_reach, _mm_mul_pd(_mm_set1_pd(abs_axes(k, j)), half[k]));
-        }
-        apart = _mm_or_pd(apart, _mm_cmpgt_pd(_mm_andnot_pd(sign, along),
-                                              _mm_add_pd(_mm_set1_pd(box.half[j]), node_reach)));
-      }
-      __m128d height = _mm_mul_pd(gap[0], _mm_set1_pd(up[0]));
-      __m128d extent = _mm_mul_pd(half[0], _mm_set1_pd(abs_up[0]));
-      for (int k = 1; k < 3; ++k) {
-        height = _mm_add_pd(height, _mm_mul_pd(gap[k], _mm_set1_pd(up[k])));
-        extent = _mm_add_pd(extent, _mm_mul_pd(half[k], _mm_set1_pd(abs_up[k])));
-      }
-      // An unused slot's empty box (lo > hi) has NaN centres, which no test rejects: its
-      // lo <= hi fails instead.
-      const __m128d keep = _mm_andnot_pd(apart, _mm_cmple_pd(lo0, hi0));
-      const __m128d value = _mm_add_pd(height, extent);
-      _mm_storeu_pd(top + h,
-                    _mm_or_pd(_mm_and_pd(keep, value), _mm_andnot_pd(keep, _mm_set1_pd(kMiss))));
-    }
-#else
-    for (int j = 0; j < kRayWidth; ++j) {
-      const double lo[3] = {node.bound[0][0][j], node.bound[0][1][j], node.bound[0][2][j]};
-      const double hi[3] = {node.bound[1][0][j], node.bound[1][1][j], node.bound[1][2][j]};
-      top[j] = top_of(lo, hi);
-    }
+#ifdef FGRASP_AVX_NODE_TEST
+    if (avx) {
+      four_box_tops_avx(node.bound, bq, top);
+    } else
 #endif
+    {
+#ifdef __SSE2__
+      // Two children at a time, in double: top_of's operations, in its order.
+      for (int h = 0; h < kRayWidth; h += 2) {
+        auto load = [&](int side, int k) {
+          return _mm_cvtps_pd(_mm_castsi128_ps(
+              _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&node.bound[side][k][h]))));
+        };
+        const __m128d sign = _mm_set1_pd(-0.0), one_half = _mm_set1_pd(0.5);
+        __m128d gap[3], half[3];
+        __m128d apart = _mm_setzero_pd();
+        const __m128d lo0 = load(0, 0), hi0 = load(1, 0);
+        for (int k = 0; k < 3; ++k) {
+          const __m128d lo = k ? load(0, k) : lo0, hi = k ? load(1, k) : hi0;
+          gap[k] = _mm_sub_pd(_mm_mul_pd(one_half, _mm_add_pd(lo, hi)), q.center[k]);
+          half[k] = _mm_mul_pd(one_half, _mm_sub_pd(hi, lo));
+          apart = _mm_or_pd(
+              apart, _mm_cmpgt_pd(_mm_andnot_pd(sign, gap[k]), _mm_add_pd(half[k], q.reach[k])));
+        }
+        for (int j = 0; j < 3; ++j) {
+          __m128d along = _mm_mul_pd(q.axes[0][j], gap[0]);
+          __m128d node_reach = _mm_mul_pd(q.abs_axes[0][j], half[0]);
+          for (int k = 1; k < 3; ++k) {
+            along = _mm_add_pd(along, _mm_mul_pd(q.axes[k][j], gap[k]));
+            node_reach = _mm_add_pd(node_reach, _mm_mul_pd(q.abs_axes[k][j], half[k]));
+          }
+          apart = _mm_or_pd(
+              apart, _mm_cmpgt_pd(_mm_andnot_pd(sign, along), _mm_add_pd(q.half[j], node_reach)));
+        }
+        __m128d height = _mm_mul_pd(gap[0], q.up[0]);
+        __m128d extent = _mm_mul_pd(half[0], q.abs_up[0]);
+        for (int k = 1; k < 3; ++k) {
+          height = _mm_add_pd(height, _mm_mul_pd(gap[k], q.up[k]));
+          extent = _mm_add_pd(extent, _mm_mul_pd(half[k], q.abs_up[k]));
+        }
+        // An unused slot's empty box (lo > hi) has NaN centres, which no test rejects: its
+        // lo <= hi fails instead.
+        const __m128d keep = _mm_andnot_pd(apart, _mm_cmple_pd(lo0, hi0));
+        const __m128d value = _mm_add_pd(height, extent);
+        _mm_storeu_pd(top + h,
+                      _mm_or_pd(_mm_and_pd(keep, value), _mm_andnot_pd(keep, _mm_set1_pd(kMiss))));
+      }
+#else
+      for (int j = 0; j < kRayWidth; ++j) {
+        const double lo[3] = {node.bound[0][0][j], node.bound[0][1][j], node.bound[0][2][j]};
+        const double hi[3] = {node.bound[1][0][j], node.bound[1][1][j], node.bound[1][2][j]};
+        top[j] = top_of(lo, hi);
+      }
+#endif
+    }
     // The children that meet the box above the floor, pushed lowest first: the highest is
-    // searched first and raises the floor for the others.
+    // searched first and raises the floor for the others. They are gathered without a branch
+    // (which ones is as good as random to a branch predictor), then sorted by insertion.
     const double floor = visit.floor();
     int order[kRayWidth], m = 0;
     for (int j = 0; j < kRayWidth; ++j) {
-      if (top[j] == kMiss || top[j] < floor) continue;
-      int at = m++;
+      order[m] = j;
+      m += (top[j] != kMiss) & !(top[j] < floor);
+    }
+    for (int i = 1; i < m; ++i) {
+      const int j = order[i];
+      int at = i;
       for (; at > 0 && top[j] < top[order[at - 1]]; --at) order[at] = order[at - 1];
       order[at] = j;
     }

@@ -40,6 +40,15 @@ Eigen::Matrix<double, 1, 16> random_pose(std::mt19937_64& rng, const Vec3& targe
   pose.tail<4>() << 0, 0, 0, 1;
   return pose;
 }
+// Every face with its corners, as the brute-force sweep takes them.
+std::vector<detail::FaceCorners> every_face(const Mesh& mesh) {
+  std::vector<detail::FaceCorners> all;
+  for (Index f = 0; f < mesh.faces().rows(); ++f) {
+    auto corner = [&](int k) { return Vec3(mesh.vertices().row(mesh.faces()(f, k)).transpose()); };
+    all.push_back({f, corner(0), corner(1), corner(2)});
+  }
+  return all;
+}
 }  // namespace
 
 TEST_CASE("clipping a triangle keeps the part inside each plane", "[gripper]") {
@@ -76,11 +85,7 @@ TEST_CASE("clipping a triangle keeps the part inside each plane", "[gripper]") {
 
 TEST_CASE("the pruned tree traversal sweeps exactly as a loop over every face", "[gripper]") {
   const Mesh mesh = mesh_of(test::icosphere(4, 0.03));
-  std::vector<detail::FaceCorners> all;
-  for (Index f = 0; f < mesh.faces().rows(); ++f) {
-    auto corner = [&](int k) { return Vec3(mesh.vertices().row(mesh.faces()(f, k)).transpose()); };
-    all.push_back({f, corner(0), corner(1), corner(2)});
-  }
+  const std::vector<detail::FaceCorners> all = every_face(mesh);
   const ParallelJawGeometry g = panda();
   std::mt19937_64 rng(7);
   int touched = 0, crossed = 0;
@@ -109,6 +114,39 @@ TEST_CASE("the pruned tree traversal sweeps exactly as a loop over every face", 
   }
   CHECK(touched > 100);  // the poses exercise touches and collisions alike
   CHECK(crossed > 10);
+}
+
+TEST_CASE("pad contacts stop sweeping only where the grasp is invalid anyway", "[gripper]") {
+  // pad_contacts ends a pad's sweep at the first crossing triangle and skips pad 1 when pad 0
+  // rules the grasp out; validity and every valid grasp's contacts must be those of the full
+  // sweep over every face.
+  const Mesh mesh = mesh_of(test::icosphere(4, 0.03));
+  const std::vector<detail::FaceCorners> all = every_face(mesh);
+  const ParallelJawGeometry g = panda();
+  std::mt19937_64 rng(11);
+  Poses poses(400, 16);
+  for (Index i = 0; i < poses.rows(); ++i) poses.row(i) = random_pose(rng, Vec3::Zero(), 0.02);
+  const PadContacts c = pad_contacts(mesh, poses, g, PadRule::flush, 2);
+  int valid = 0, crossed = 0;
+  for (Index i = 0; i < poses.rows(); ++i) {
+    const detail::PadFrame frame = detail::pad_frame(poses.row(i).data(), g);
+    detail::PadSweep slow[2];
+    detail::sweep_pads(all, mesh.face_normals(), frame, g, true, slow);
+    const double width = g.opening - slow[0].gap - slow[1].gap;
+    const bool ok =
+        detail::pad_allows_grasp(slow[0]) && detail::pad_allows_grasp(slow[1]) && width >= 0;
+    crossed += slow[0].crossed || slow[1].crossed;
+    REQUIRE(c.valid[i] == ok);
+    if (!ok) continue;
+    ++valid;
+    CHECK(c.width[i] == Approx(width).margin(1e-15));
+    for (int pad = 0; pad < 2; ++pad) {
+      const Vec3 expected = slow[pad].patch_area > 0 ? slow[pad].patch_centroid : slow[pad].point;
+      CHECK((c.contacts.row(2 * i + pad).transpose() - expected).norm() < 1e-12);
+    }
+  }
+  CHECK(valid > 100);  // both kinds are exercised
+  CHECK(crossed > 20);
 }
 
 TEST_CASE("a pad closing on a box face touches it flush over the pad's whole area", "[gripper]") {

@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
 #include <random>
 
 #include "mesh_bvh.hpp"
@@ -218,6 +220,82 @@ TEST_CASE("axis rays on the tree's box planes hit what brute force hits, for +0 
     REQUIRE(hits > origins.rows() / 2);
   }
 }
+
+#ifdef FGRASP_AVX_NODE_TEST
+TEST_CASE("the AVX node test of the pad sweep's traversal gives the scalar test's bits") {
+  if (!detail::cpu_has_avx()) return;  // nothing to compare on this processor
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> unit(0, 1);
+  int kept = 0, apart = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    // A query box and four child boxes about it, some apart, one slot sometimes empty.
+    detail::BoxQuery q;
+    const Eigen::Matrix3d axes =
+        Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng))
+            .normalized()
+            .toRotationMatrix();
+    const Vec3 half(0.02 * unit(rng), 0.01 * unit(rng), 0.04 * unit(rng));
+    const Vec3 up = (unit(rng) < 0.5 ? 1.0 : -1.0) * axes.col(2);
+    for (int k = 0; k < 3; ++k) {
+      q.center[k] = 0.01 * normal(rng);
+      q.half[k] = half[k];
+      q.up[k] = up[k];
+      q.abs_up[k] = std::abs(up[k]);
+      for (int j = 0; j < 3; ++j) {
+        q.axes[k][j] = axes(k, j);
+        q.abs_axes[k][j] = std::abs(axes(k, j));
+      }
+      q.reach[k] =
+          q.abs_axes[k][0] * half[0] + q.abs_axes[k][1] * half[1] + q.abs_axes[k][2] * half[2];
+    }
+    alignas(64) float bound[2][3][4];
+    for (int j = 0; j < 4; ++j)
+      for (int k = 0; k < 3; ++k) {
+        const float c = float(0.02 * normal(rng)), r = float(0.01 * unit(rng));
+        bound[0][k][j] = c - r;
+        bound[1][k][j] = c + r;
+      }
+    if (trial % 5 == 0) {  // an unused slot: an empty box
+      for (int k = 0; k < 3; ++k) {
+        bound[0][k][3] = std::numeric_limits<float>::infinity();
+        bound[1][k][3] = -std::numeric_limits<float>::infinity();
+      }
+    }
+    double top[4];
+    detail::four_box_tops_avx(bound, q, top);
+    for (int j = 0; j < 4; ++j) {
+      // The scalar test, operation by operation (Bvh::descend's top_of).
+      double expected = -std::numeric_limits<double>::infinity();
+      const double lo[3] = {bound[0][0][j], bound[0][1][j], bound[0][2][j]};
+      const double hi[3] = {bound[1][0][j], bound[1][1][j], bound[1][2][j]};
+      if (lo[0] <= hi[0]) {
+        double gap[3], h[3];
+        bool sep = false;
+        for (int k = 0; k < 3; ++k) {
+          gap[k] = 0.5 * (lo[k] + hi[k]) - q.center[k];
+          h[k] = 0.5 * (hi[k] - lo[k]);
+          sep |= std::abs(gap[k]) > h[k] + q.reach[k];
+        }
+        for (int i = 0; i < 3; ++i) {
+          const double along =
+              q.axes[0][i] * gap[0] + q.axes[1][i] * gap[1] + q.axes[2][i] * gap[2];
+          const double node_reach =
+              q.abs_axes[0][i] * h[0] + q.abs_axes[1][i] * h[1] + q.abs_axes[2][i] * h[2];
+          sep |= std::abs(along) > q.half[i] + node_reach;
+        }
+        if (!sep)
+          expected = (gap[0] * q.up[0] + gap[1] * q.up[1] + gap[2] * q.up[2]) +
+                     (h[0] * q.abs_up[0] + h[1] * q.abs_up[1] + h[2] * q.abs_up[2]);
+      }
+      CHECK(top[j] == expected);  // bit for bit, -inf included
+      (std::isinf(expected) ? apart : kept)++;
+    }
+  }
+  CHECK(kept > 500);  // both outcomes are exercised
+  CHECK(apart > 500);
+}
+#endif
 
 TEST_CASE("closest, raycast, walk and sample are bit-identical on 1 and 2 threads") {
   const Mesh m = meshes()[0];
