@@ -292,7 +292,7 @@ void sweep_pads(const Mesh& mesh, const PadFrame& frame, const ParallelJawGeomet
   const OrientedBox prism = swept_prism(frame, g);
   for (int pad = 0; pad < 2; ++pad) {
     PadClipper clipper(frame, g, pad, patch, mesh.face_normals(), stop_when_invalid);
-    mesh.tree().descend(prism, clipper.up(), clipper);
+    mesh.tree().descend(prism, pad == 0 ? 1.0 : -1.0, clipper);  // up = clipper.up()
     sweeps[pad] = clipper.finish();
     if (stop_when_invalid && !pad_allows_grasp(sweeps[pad])) break;
   }

@@ -332,10 +332,26 @@ Bvh::Nearest Bvh::closest(const Vec3& p) const {
   return best;
 }
 
+void set_slab(BoxQuery& q, const OrientedBox& box, double up_sign, double floor) {
+  // Heights h = up . (x - centre) run over [-H, H]; the slab is [h_lo, H], which along the box's
+  // third axis (u = up_sign * h) is centred at up_sign * (h_lo + H) / 2.
+  const double top = box.half[2];
+  const double h_lo = std::min(std::max(floor - 1e-9 * top, -top), top);
+  q.mid = up_sign * (0.5 * (h_lo + top));
+  q.half[0] = box.half[0];
+  q.half[1] = box.half[1];
+  q.half[2] = 0.5 * (top - h_lo);
+  for (int k = 0; k < 3; ++k) {
+    q.shift[k] = q.axes[k][2] * q.mid;
+    q.reach[k] =
+        q.abs_axes[k][0] * q.half[0] + q.abs_axes[k][1] * q.half[1] + q.abs_axes[k][2] * q.half[2];
+  }
+}
+
 #ifdef FGRASP_AVX_NODE_TEST
 // Compiled for AVX whatever the build's flags, and called only where the processor has it: the
 // four children in one register instead of two halves. No FMA, so every product is rounded as
-// in the SSE2 test.
+// in box_top.
 __attribute__((target("avx"))) void four_box_tops_avx(const float (&bound)[2][3][4],
                                                       const BoxQuery& q, double top[4]) {
   const __m256d sign = _mm256_set1_pd(-0.0), one_half = _mm256_set1_pd(0.5);
@@ -349,8 +365,9 @@ __attribute__((target("avx"))) void four_box_tops_avx(const float (&bound)[2][3]
     gap[k] = _mm256_sub_pd(_mm256_mul_pd(one_half, _mm256_add_pd(lo, hi)),
                            _mm256_broadcast_sd(&q.center[k]));
     half[k] = _mm256_mul_pd(one_half, _mm256_sub_pd(hi, lo));
+    const __m256d off = _mm256_sub_pd(gap[k], _mm256_broadcast_sd(&q.shift[k]));
     apart = _mm256_or_pd(
-        apart, _mm256_cmp_pd(_mm256_andnot_pd(sign, gap[k]),
+        apart, _mm256_cmp_pd(_mm256_andnot_pd(sign, off),
                              _mm256_add_pd(half[k], _mm256_broadcast_sd(&q.reach[k])), _CMP_GT_OQ));
   }
   for (int j = 0; j < 3; ++j) {
@@ -361,6 +378,7 @@ __attribute__((target("avx"))) void four_box_tops_avx(const float (&bound)[2][3]
       node_reach =
           _mm256_add_pd(node_reach, _mm256_mul_pd(_mm256_broadcast_sd(&q.abs_axes[k][j]), half[k]));
     }
+    if (j == 2) along = _mm256_sub_pd(along, _mm256_broadcast_sd(&q.mid));
     apart = _mm256_or_pd(
         apart,
         _mm256_cmp_pd(_mm256_andnot_pd(sign, along),

@@ -56,12 +56,42 @@ struct FaceCorners {
   Vec3 a, b, c;
 };
 
-/// What descend's node test needs of its query: the oriented box, its half extent along each
-/// world axis (reach), and the height direction `up`.
+/// What descend's node test needs of its query: the oriented box's centre and axes, the height
+/// direction `up` (its third axis, either way), and the *slab*, the part of the box at or above
+/// the visitor's floor, which the nodes must meet: its offset from the centre (`shift` in the
+/// world, `mid` along the third axis), its half extent along the box's axes (`half`) and along
+/// each world axis (`reach`). Heights are measured from the box's centre, whatever the slab.
 struct BoxQuery {
-  double center[3], reach[3], half[3], up[3], abs_up[3];
+  double center[3], shift[3], reach[3], half[3], mid, up[3], abs_up[3];
   double axes[3][3], abs_axes[3][3];  ///< [world axis][box axis]
 };
+
+/// A node box's highest point along `up`, or -inf where it lies apart from the query's slab
+/// (separating-axis test on the world's and the box's axes) or is empty (lo > hi): the test
+/// Bvh::descend applies to every node, in double, written out once as the reference for its
+/// SSE2 and AVX forms, which round every operation alike.
+inline double box_top(const BoxQuery& q, const double lo[3], const double hi[3]) {
+  constexpr double kMiss = -std::numeric_limits<double>::infinity();
+  if (!(lo[0] <= hi[0])) return kMiss;  // an unused slot of a four-wide node
+  double gap[3], half[3];
+  for (int k = 0; k < 3; ++k) {
+    gap[k] = 0.5 * (lo[k] + hi[k]) - q.center[k];
+    half[k] = 0.5 * (hi[k] - lo[k]);
+    if (std::abs(gap[k] - q.shift[k]) > half[k] + q.reach[k]) return kMiss;
+  }
+  for (int j = 0; j < 3; ++j) {
+    const double along = q.axes[0][j] * gap[0] + q.axes[1][j] * gap[1] + q.axes[2][j] * gap[2];
+    const double reach =
+        q.abs_axes[0][j] * half[0] + q.abs_axes[1][j] * half[1] + q.abs_axes[2][j] * half[2];
+    if (std::abs(j == 2 ? along - q.mid : along) > q.half[j] + reach) return kMiss;
+  }
+  return (gap[0] * q.up[0] + gap[1] * q.up[1] + gap[2] * q.up[2]) +
+         (half[0] * q.abs_up[0] + half[1] * q.abs_up[1] + half[2] * q.abs_up[2]);
+}
+
+/// Narrows q's slab to the part of `box` (q's box) at heights >= floor, lowered by a hair
+/// (1e-9 of the box's half height) so that rounding never drops a node the floor keeps.
+void set_slab(BoxQuery& q, const OrientedBox& box, double up_sign, double floor);
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define FGRASP_AVX_NODE_TEST 1
@@ -98,17 +128,18 @@ class Bvh {
   /// The first hit along the ray (smallest t >= 0); face -1 if it misses.
   Hit first_hit(const Ray& ray) const;
 
-  /// Calls visit(FaceCorners) for the triangles of every leaf whose box overlaps `box`
-  /// (separating-axis test on the three axes of each box; the nine edge cross products are
-  /// skipped, so a few triangles that miss the box come too: callers clip), highest first along
-  /// `up` (height (x - box.center) . up), and skips every node whose highest point lies below
-  /// visit.floor(), a bound the visitor may raise as triangles come. It walks the four-wide
-  /// nodes of the ray path (their float boxes are rounded outward, so a test that drops one
-  /// drops its double box too), testing a node's four children at once in AVX where the
+  /// Calls visit(FaceCorners) for the triangles of every leaf whose box overlaps the part of
+  /// `box` at heights >= visit.floor() (separating-axis test on the three axes of each box; the
+  /// nine edge cross products are skipped, so a few triangles that miss it come too: callers
+  /// clip), highest first along up = up_sign * box.axes.col(2) (height (x - box.center) . up),
+  /// and skips every node whose highest point lies below visit.floor(), a bound the visitor may
+  /// raise as triangles come: the box it tests nodes against shrinks with it. It walks the
+  /// four-wide nodes of the ray path (their float boxes are rounded outward, so a test that drops
+  /// one drops its double box too), testing a node's four children at once in AVX where the
   /// processor has it, two at a time in SSE2 elsewhere, with the same bits. The order depends on
   /// the tree alone, so the visits are the same for any thread count.
   template <class Visitor>
-  void descend(const OrientedBox& box, const Vec3& up, Visitor& visit) const;
+  void descend(const OrientedBox& box, double up_sign, Visitor& visit) const;
 
  private:
   struct Node {
@@ -145,30 +176,24 @@ class Bvh {
 };
 
 template <class Visitor>
-void Bvh::descend(const OrientedBox& box, const Vec3& up, Visitor& visit) const {
+void Bvh::descend(const OrientedBox& box, double up_sign, Visitor& visit) const {
   constexpr double kMiss = -std::numeric_limits<double>::infinity();
   if (nodes_.empty()) return;
-  const Eigen::Matrix3d abs_axes = box.axes.cwiseAbs();
-  const Vec3 reach = abs_axes * box.half;  // the box's half extent along each world axis
-  const Vec3 abs_up = up.cwiseAbs();
-  // A box's highest point along `up`, or kMiss where it and `box` are apart (or it is empty).
-  auto top_of = [&](const double lo[3], const double hi[3]) {
-    if (!(lo[0] <= hi[0])) return kMiss;  // an unused slot of a four-wide node
-    Vec3 centre, half;
-    for (int k = 0; k < 3; ++k) {
-      centre[k] = 0.5 * (lo[k] + hi[k]);
-      half[k] = 0.5 * (hi[k] - lo[k]);
+  BoxQuery bq;
+  const Vec3 up = up_sign * box.axes.col(2);
+  for (int k = 0; k < 3; ++k) {
+    bq.center[k] = box.center[k];
+    bq.up[k] = up[k];
+    bq.abs_up[k] = std::abs(up[k]);
+    for (int j = 0; j < 3; ++j) {
+      bq.axes[k][j] = box.axes(k, j);
+      bq.abs_axes[k][j] = std::abs(box.axes(k, j));
     }
-    const Vec3 gap = centre - box.center;
-    for (int k = 0; k < 3; ++k)
-      if (std::abs(gap[k]) > half[k] + reach[k]) return kMiss;
-    const Vec3 along = box.axes.transpose() * gap, node_reach = abs_axes.transpose() * half;
-    for (int j = 0; j < 3; ++j)
-      if (std::abs(along[j]) > box.half[j] + node_reach[j]) return kMiss;
-    return gap.dot(up) + half.dot(abs_up);
-  };
+  }
+  double slab_floor = visit.floor();
+  set_slab(bq, box, up_sign, slab_floor);
   const Node& root = nodes_[0];
-  const double root_top = top_of(root.lo, root.hi);
+  const double root_top = box_top(bq, root.lo, root.hi);
   if (root_top == kMiss) return;
   auto visit_leaf = [&](std::uint32_t first, std::uint32_t count) {
     for (std::uint32_t i = first; i < first + count; ++i)
@@ -179,8 +204,8 @@ void Bvh::descend(const OrientedBox& box, const Vec3& up, Visitor& visit) const 
     return;
   }
   // The four-wide nodes the rays walk (their float boxes contain the double ones, so a box
-  // apart from `box` or below the floor stands for one that is too): half the levels, and the
-  // four children's tests side by side.
+  // apart from the slab or below the floor stands for one that is too): half the levels, and
+  // the four children's tests side by side.
   struct Entry {
     std::uint32_t index, count;  // a RayNode (count 0) or a leaf's triangles
     double top;
@@ -188,43 +213,45 @@ void Bvh::descend(const OrientedBox& box, const Vec3& up, Visitor& visit) const 
   Entry stack[kDescendStack];
   int size = 0;
   stack[size++] = {0, 0, root_top};
-  BoxQuery bq;
-  for (int k = 0; k < 3; ++k) {
-    bq.center[k] = box.center[k];
-    bq.reach[k] = reach[k];
-    bq.half[k] = box.half[k];
-    bq.up[k] = up[k];
-    bq.abs_up[k] = abs_up[k];
-    for (int j = 0; j < 3; ++j) {
-      bq.axes[k][j] = box.axes(k, j);
-      bq.abs_axes[k][j] = abs_axes(k, j);
-    }
-  }
   [[maybe_unused]] const bool avx = cpu_has_avx();
 #ifdef __SSE2__
-  // The query's numbers, broadcast once: the visitor is called between nodes, and the compiler
-  // cannot tell that it leaves `box` and `up` alone, so it would load them again for every node.
+  // The query's numbers, broadcast once per slab: the visitor is called between nodes, and the
+  // compiler cannot tell that it leaves the query alone, so it would load them for every node.
   struct Broadcast {
-    __m128d center[3], reach[3], half[3], up[3], abs_up[3], axes[3][3], abs_axes[3][3];
+    __m128d center[3], shift[3], reach[3], half[3], mid, up[3], abs_up[3], axes[3][3],
+        abs_axes[3][3];
   } q;
-  for (int k = 0; k < 3; ++k) {
-    q.center[k] = _mm_set1_pd(bq.center[k]);
-    q.reach[k] = _mm_set1_pd(bq.reach[k]);
-    q.half[k] = _mm_set1_pd(bq.half[k]);
-    q.up[k] = _mm_set1_pd(bq.up[k]);
-    q.abs_up[k] = _mm_set1_pd(bq.abs_up[k]);
-    for (int j = 0; j < 3; ++j) {
-      q.axes[k][j] = _mm_set1_pd(bq.axes[k][j]);
-      q.abs_axes[k][j] = _mm_set1_pd(bq.abs_axes[k][j]);
+  auto broadcast = [&] {
+    for (int k = 0; k < 3; ++k) {
+      q.center[k] = _mm_set1_pd(bq.center[k]);
+      q.shift[k] = _mm_set1_pd(bq.shift[k]);
+      q.reach[k] = _mm_set1_pd(bq.reach[k]);
+      q.half[k] = _mm_set1_pd(bq.half[k]);
+      q.up[k] = _mm_set1_pd(bq.up[k]);
+      q.abs_up[k] = _mm_set1_pd(bq.abs_up[k]);
+      for (int j = 0; j < 3; ++j) {
+        q.axes[k][j] = _mm_set1_pd(bq.axes[k][j]);
+        q.abs_axes[k][j] = _mm_set1_pd(bq.abs_axes[k][j]);
+      }
     }
-  }
+    q.mid = _mm_set1_pd(bq.mid);
+  };
+  broadcast();
 #endif
   while (size > 0) {
     const Entry e = stack[--size];
-    if (e.top < visit.floor()) continue;
+    const double floor = visit.floor();
+    if (e.top < floor) continue;
     if (e.count) {
       visit_leaf(e.index, e.count);
       continue;
+    }
+    if (floor > slab_floor) {  // the floor rose: a thinner slab
+      slab_floor = floor;
+      set_slab(bq, box, up_sign, floor);
+#ifdef __SSE2__
+      if (!avx) broadcast();
+#endif
     }
     const RayNode& node = ray_nodes_[e.index];
     double top[kRayWidth];
@@ -235,7 +262,7 @@ void Bvh::descend(const OrientedBox& box, const Vec3& up, Visitor& visit) const 
 #endif
     {
 #ifdef __SSE2__
-      // Two children at a time, in double: top_of's operations, in its order.
+      // Two children at a time, in double: box_top's operations, in its order.
       for (int h = 0; h < kRayWidth; h += 2) {
         auto load = [&](int side, int k) {
           return _mm_cvtps_pd(_mm_castsi128_ps(
@@ -249,8 +276,8 @@ void Bvh::descend(const OrientedBox& box, const Vec3& up, Visitor& visit) const 
           const __m128d lo = k ? load(0, k) : lo0, hi = k ? load(1, k) : hi0;
           gap[k] = _mm_sub_pd(_mm_mul_pd(one_half, _mm_add_pd(lo, hi)), q.center[k]);
           half[k] = _mm_mul_pd(one_half, _mm_sub_pd(hi, lo));
-          apart = _mm_or_pd(
-              apart, _mm_cmpgt_pd(_mm_andnot_pd(sign, gap[k]), _mm_add_pd(half[k], q.reach[k])));
+          apart = _mm_or_pd(apart, _mm_cmpgt_pd(_mm_andnot_pd(sign, _mm_sub_pd(gap[k], q.shift[k])),
+                                                _mm_add_pd(half[k], q.reach[k])));
         }
         for (int j = 0; j < 3; ++j) {
           __m128d along = _mm_mul_pd(q.axes[0][j], gap[0]);
@@ -259,6 +286,7 @@ void Bvh::descend(const OrientedBox& box, const Vec3& up, Visitor& visit) const 
             along = _mm_add_pd(along, _mm_mul_pd(q.axes[k][j], gap[k]));
             node_reach = _mm_add_pd(node_reach, _mm_mul_pd(q.abs_axes[k][j], half[k]));
           }
+          if (j == 2) along = _mm_sub_pd(along, q.mid);
           apart = _mm_or_pd(
               apart, _mm_cmpgt_pd(_mm_andnot_pd(sign, along), _mm_add_pd(q.half[j], node_reach)));
         }
@@ -279,14 +307,13 @@ void Bvh::descend(const OrientedBox& box, const Vec3& up, Visitor& visit) const 
       for (int j = 0; j < kRayWidth; ++j) {
         const double lo[3] = {node.bound[0][0][j], node.bound[0][1][j], node.bound[0][2][j]};
         const double hi[3] = {node.bound[1][0][j], node.bound[1][1][j], node.bound[1][2][j]};
-        top[j] = top_of(lo, hi);
+        top[j] = box_top(bq, lo, hi);
       }
 #endif
     }
-    // The children that meet the box above the floor, pushed lowest first: the highest is
+    // The children that meet the slab above the floor, pushed lowest first: the highest is
     // searched first and raises the floor for the others. They are gathered without a branch
     // (which ones is as good as random to a branch predictor), then sorted by insertion.
-    const double floor = visit.floor();
     int order[kRayWidth], m = 0;
     for (int j = 0; j < kRayWidth; ++j) {
       order[m] = j;

@@ -221,34 +221,33 @@ TEST_CASE("axis rays on the tree's box planes hit what brute force hits, for +0 
   }
 }
 
-#ifdef FGRASP_AVX_NODE_TEST
-TEST_CASE("the AVX node test of the pad sweep's traversal gives the scalar test's bits") {
-  if (!detail::cpu_has_avx()) return;  // nothing to compare on this processor
+TEST_CASE("the tree's slab test, scalar and AVX, gives the written-out test's bits") {
   std::mt19937_64 rng(5);
   std::normal_distribution<double> normal;
   std::uniform_real_distribution<double> unit(0, 1);
   int kept = 0, apart = 0;
   for (int trial = 0; trial < 2000; ++trial) {
-    // A query box and four child boxes about it, some apart, one slot sometimes empty.
+    // A query box cut at a random floor, and four child boxes about it, one slot sometimes empty.
+    detail::OrientedBox box;
+    box.center = 0.01 * Vec3(normal(rng), normal(rng), normal(rng));
+    box.axes = Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng))
+                   .normalized()
+                   .toRotationMatrix();
+    box.half = Vec3(0.02 * unit(rng), 0.01 * unit(rng), 0.04 * unit(rng));
+    const double up_sign = unit(rng) < 0.5 ? 1.0 : -1.0;
+    const double floor = trial % 3 == 0 ? -std::numeric_limits<double>::infinity()
+                                        : box.half[2] * (2 * unit(rng) - 1);
     detail::BoxQuery q;
-    const Eigen::Matrix3d axes =
-        Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng))
-            .normalized()
-            .toRotationMatrix();
-    const Vec3 half(0.02 * unit(rng), 0.01 * unit(rng), 0.04 * unit(rng));
-    const Vec3 up = (unit(rng) < 0.5 ? 1.0 : -1.0) * axes.col(2);
     for (int k = 0; k < 3; ++k) {
-      q.center[k] = 0.01 * normal(rng);
-      q.half[k] = half[k];
-      q.up[k] = up[k];
-      q.abs_up[k] = std::abs(up[k]);
+      q.center[k] = box.center[k];
+      q.up[k] = up_sign * box.axes(k, 2);
+      q.abs_up[k] = std::abs(q.up[k]);
       for (int j = 0; j < 3; ++j) {
-        q.axes[k][j] = axes(k, j);
-        q.abs_axes[k][j] = std::abs(axes(k, j));
+        q.axes[k][j] = box.axes(k, j);
+        q.abs_axes[k][j] = std::abs(box.axes(k, j));
       }
-      q.reach[k] =
-          q.abs_axes[k][0] * half[0] + q.abs_axes[k][1] * half[1] + q.abs_axes[k][2] * half[2];
     }
+    detail::set_slab(q, box, up_sign, floor);
     alignas(64) float bound[2][3][4];
     for (int j = 0; j < 4; ++j)
       for (int k = 0; k < 3; ++k) {
@@ -262,24 +261,27 @@ TEST_CASE("the AVX node test of the pad sweep's traversal gives the scalar test'
         bound[1][k][3] = -std::numeric_limits<float>::infinity();
       }
     }
-    double top[4];
-    detail::four_box_tops_avx(bound, q, top);
+#ifdef FGRASP_AVX_NODE_TEST
+    double avx[4];
+    if (detail::cpu_has_avx()) detail::four_box_tops_avx(bound, q, avx);
+#endif
     for (int j = 0; j < 4; ++j) {
-      // The scalar test, operation by operation (Bvh::descend's top_of).
-      double expected = -std::numeric_limits<double>::infinity();
+      // Written out: the slab is the box's part at heights >= floor (less 1e-9 of its half
+      // height), a box with the same axes.
       const double lo[3] = {bound[0][0][j], bound[0][1][j], bound[0][2][j]};
       const double hi[3] = {bound[1][0][j], bound[1][1][j], bound[1][2][j]};
+      double expected = -std::numeric_limits<double>::infinity();
       if (lo[0] <= hi[0]) {
         double gap[3], h[3];
         bool sep = false;
         for (int k = 0; k < 3; ++k) {
           gap[k] = 0.5 * (lo[k] + hi[k]) - q.center[k];
           h[k] = 0.5 * (hi[k] - lo[k]);
-          sep |= std::abs(gap[k]) > h[k] + q.reach[k];
+          sep |= std::abs(gap[k] - q.shift[k]) > h[k] + q.reach[k];
         }
         for (int i = 0; i < 3; ++i) {
-          const double along =
-              q.axes[0][i] * gap[0] + q.axes[1][i] * gap[1] + q.axes[2][i] * gap[2];
+          double along = q.axes[0][i] * gap[0] + q.axes[1][i] * gap[1] + q.axes[2][i] * gap[2];
+          if (i == 2) along -= q.mid;
           const double node_reach =
               q.abs_axes[0][i] * h[0] + q.abs_axes[1][i] * h[1] + q.abs_axes[2][i] * h[2];
           sep |= std::abs(along) > q.half[i] + node_reach;
@@ -288,14 +290,21 @@ TEST_CASE("the AVX node test of the pad sweep's traversal gives the scalar test'
           expected = (gap[0] * q.up[0] + gap[1] * q.up[1] + gap[2] * q.up[2]) +
                      (h[0] * q.abs_up[0] + h[1] * q.abs_up[1] + h[2] * q.abs_up[2]);
       }
-      CHECK(top[j] == expected);  // bit for bit, -inf included
+      CHECK(detail::box_top(q, lo, hi) == expected);  // bit for bit, -inf included
+#ifdef FGRASP_AVX_NODE_TEST
+      if (detail::cpu_has_avx()) CHECK(avx[j] == expected);
+#endif
       (std::isinf(expected) ? apart : kept)++;
     }
+    // The slab: the box's extent above the floor along up, nothing else of it changed.
+    const double h_lo = std::max(floor - 1e-9 * box.half[2], -box.half[2]);
+    CHECK(q.half[2] == Approx(0.5 * (box.half[2] - h_lo)).margin(1e-15));
+    CHECK(up_sign * q.mid == Approx(0.5 * (box.half[2] + h_lo)).margin(1e-15));
+    CHECK(q.half[0] == box.half[0]);
   }
   CHECK(kept > 500);  // both outcomes are exercised
   CHECK(apart > 500);
 }
-#endif
 
 TEST_CASE("closest, raycast, walk and sample are bit-identical on 1 and 2 threads") {
   const Mesh m = meshes()[0];
