@@ -95,9 +95,9 @@ void set_slab(BoxQuery& q, const OrientedBox& box, double up_sign, double floor)
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define FGRASP_AVX_NODE_TEST 1
-/// The node test of Bvh::descend for four children at once in AVX: top[j] is child j's highest
-/// point along `up`, or -inf where it and the box are apart (or the slot is empty). The same
-/// operations in the same order as descend's SSE2 test, so the same bits. Call it only where
+/// The node test of Bvh::descend for four children at once in AVX: top[j] is box_top of child
+/// j (its highest point along `up`, or -inf where it lies apart from the slab or the slot is
+/// empty), by the same operations in the same order, so the same bits. Call it only where
 /// cpu_has_avx() holds.
 void four_box_tops_avx(const float (&bound)[2][3][4], const BoxQuery& q, double top[4]);
 #endif
