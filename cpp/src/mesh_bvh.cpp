@@ -348,6 +348,52 @@ void set_slab(BoxQuery& q, const OrientedBox& box, double up_sign, double floor)
   }
 }
 
+#ifdef __SSE2__
+void four_box_tops_sse2(const float (&bound)[2][3][4], const BoxQuery& q, double top[4]) {
+  constexpr double kMiss = -std::numeric_limits<double>::infinity();
+  const __m128d sign = _mm_set1_pd(-0.0), one_half = _mm_set1_pd(0.5);
+  for (int h = 0; h < 4; h += 2) {
+    auto load = [&](int side, int k) {
+      return _mm_cvtps_pd(
+          _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(&bound[side][k][h]))));
+    };
+    __m128d gap[3], half[3];
+    __m128d apart = _mm_setzero_pd();
+    const __m128d lo0 = load(0, 0), hi0 = load(1, 0);
+    for (int k = 0; k < 3; ++k) {
+      const __m128d lo = k ? load(0, k) : lo0, hi = k ? load(1, k) : hi0;
+      gap[k] = _mm_sub_pd(_mm_mul_pd(one_half, _mm_add_pd(lo, hi)), _mm_set1_pd(q.center[k]));
+      half[k] = _mm_mul_pd(one_half, _mm_sub_pd(hi, lo));
+      const __m128d off = _mm_sub_pd(gap[k], _mm_set1_pd(q.shift[k]));
+      apart = _mm_or_pd(apart, _mm_cmpgt_pd(_mm_andnot_pd(sign, off),
+                                            _mm_add_pd(half[k], _mm_set1_pd(q.reach[k]))));
+    }
+    for (int j = 0; j < 3; ++j) {
+      __m128d along = _mm_mul_pd(_mm_set1_pd(q.axes[0][j]), gap[0]);
+      __m128d node_reach = _mm_mul_pd(_mm_set1_pd(q.abs_axes[0][j]), half[0]);
+      for (int k = 1; k < 3; ++k) {
+        along = _mm_add_pd(along, _mm_mul_pd(_mm_set1_pd(q.axes[k][j]), gap[k]));
+        node_reach = _mm_add_pd(node_reach, _mm_mul_pd(_mm_set1_pd(q.abs_axes[k][j]), half[k]));
+      }
+      if (j == 2) along = _mm_sub_pd(along, _mm_set1_pd(q.mid));
+      apart = _mm_or_pd(apart, _mm_cmpgt_pd(_mm_andnot_pd(sign, along),
+                                            _mm_add_pd(_mm_set1_pd(q.half[j]), node_reach)));
+    }
+    __m128d height = _mm_mul_pd(gap[0], _mm_set1_pd(q.up[0]));
+    __m128d extent = _mm_mul_pd(half[0], _mm_set1_pd(q.abs_up[0]));
+    for (int k = 1; k < 3; ++k) {
+      height = _mm_add_pd(height, _mm_mul_pd(gap[k], _mm_set1_pd(q.up[k])));
+      extent = _mm_add_pd(extent, _mm_mul_pd(half[k], _mm_set1_pd(q.abs_up[k])));
+    }
+    // An unused slot's empty box (lo > hi) has NaN centres, which no test rejects: its lo <= hi
+    // fails instead.
+    const __m128d keep = _mm_andnot_pd(apart, _mm_cmple_pd(lo0, hi0));
+    _mm_storeu_pd(top + h, _mm_or_pd(_mm_and_pd(keep, _mm_add_pd(height, extent)),
+                                     _mm_andnot_pd(keep, _mm_set1_pd(kMiss))));
+  }
+}
+#endif
+
 #ifdef FGRASP_AVX_NODE_TEST
 // Compiled for AVX whatever the build's flags, and called only where the processor has it: the
 // four children in one register instead of two halves. No FMA, so every product is rounded as

@@ -8,10 +8,6 @@
 #include <limits>
 #include <vector>
 
-#ifdef __SSE2__
-#include <emmintrin.h>
-#endif
-
 #include "fgrasp/mesh.hpp"
 
 namespace fgrasp::detail {
@@ -93,6 +89,11 @@ inline double box_top(const BoxQuery& q, const double lo[3], const double hi[3])
 /// (1e-9 of the box's half height) so that rounding never drops a node the floor keeps.
 void set_slab(BoxQuery& q, const OrientedBox& box, double up_sign, double floor);
 
+#ifdef __SSE2__
+/// box_top of four children at once, two per SSE2 operation, by the same operations in the same
+/// order, so the same bits.
+void four_box_tops_sse2(const float (&bound)[2][3][4], const BoxQuery& q, double top[4]);
+#endif
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define FGRASP_AVX_NODE_TEST 1
 /// The node test of Bvh::descend for four children at once in AVX: top[j] is box_top of child
@@ -214,30 +215,6 @@ void Bvh::descend(const OrientedBox& box, double up_sign, Visitor& visit) const 
   int size = 0;
   stack[size++] = {0, 0, root_top};
   [[maybe_unused]] const bool avx = cpu_has_avx();
-#ifdef __SSE2__
-  // The query's numbers, broadcast once per slab: the visitor is called between nodes, and the
-  // compiler cannot tell that it leaves the query alone, so it would load them for every node.
-  struct Broadcast {
-    __m128d center[3], shift[3], reach[3], half[3], mid, up[3], abs_up[3], axes[3][3],
-        abs_axes[3][3];
-  } q;
-  auto broadcast = [&] {
-    for (int k = 0; k < 3; ++k) {
-      q.center[k] = _mm_set1_pd(bq.center[k]);
-      q.shift[k] = _mm_set1_pd(bq.shift[k]);
-      q.reach[k] = _mm_set1_pd(bq.reach[k]);
-      q.half[k] = _mm_set1_pd(bq.half[k]);
-      q.up[k] = _mm_set1_pd(bq.up[k]);
-      q.abs_up[k] = _mm_set1_pd(bq.abs_up[k]);
-      for (int j = 0; j < 3; ++j) {
-        q.axes[k][j] = _mm_set1_pd(bq.axes[k][j]);
-        q.abs_axes[k][j] = _mm_set1_pd(bq.abs_axes[k][j]);
-      }
-    }
-    q.mid = _mm_set1_pd(bq.mid);
-  };
-  broadcast();
-#endif
   while (size > 0) {
     const Entry e = stack[--size];
     const double floor = visit.floor();
@@ -249,9 +226,6 @@ void Bvh::descend(const OrientedBox& box, double up_sign, Visitor& visit) const 
     if (floor > slab_floor) {  // the floor rose: a thinner slab
       slab_floor = floor;
       set_slab(bq, box, up_sign, floor);
-#ifdef __SSE2__
-      if (!avx) broadcast();
-#endif
     }
     const RayNode& node = ray_nodes_[e.index];
     double top[kRayWidth];
@@ -262,47 +236,7 @@ void Bvh::descend(const OrientedBox& box, double up_sign, Visitor& visit) const 
 #endif
     {
 #ifdef __SSE2__
-      // Two children at a time, in double: box_top's operations, in its order.
-      for (int h = 0; h < kRayWidth; h += 2) {
-        auto load = [&](int side, int k) {
-          return _mm_cvtps_pd(_mm_castsi128_ps(
-              _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&node.bound[side][k][h]))));
-        };
-        const __m128d sign = _mm_set1_pd(-0.0), one_half = _mm_set1_pd(0.5);
-        __m128d gap[3], half[3];
-        __m128d apart = _mm_setzero_pd();
-        const __m128d lo0 = load(0, 0), hi0 = load(1, 0);
-        for (int k = 0; k < 3; ++k) {
-          const __m128d lo = k ? load(0, k) : lo0, hi = k ? load(1, k) : hi0;
-          gap[k] = _mm_sub_pd(_mm_mul_pd(one_half, _mm_add_pd(lo, hi)), q.center[k]);
-          half[k] = _mm_mul_pd(one_half, _mm_sub_pd(hi, lo));
-          apart = _mm_or_pd(apart, _mm_cmpgt_pd(_mm_andnot_pd(sign, _mm_sub_pd(gap[k], q.shift[k])),
-                                                _mm_add_pd(half[k], q.reach[k])));
-        }
-        for (int j = 0; j < 3; ++j) {
-          __m128d along = _mm_mul_pd(q.axes[0][j], gap[0]);
-          __m128d node_reach = _mm_mul_pd(q.abs_axes[0][j], half[0]);
-          for (int k = 1; k < 3; ++k) {
-            along = _mm_add_pd(along, _mm_mul_pd(q.axes[k][j], gap[k]));
-            node_reach = _mm_add_pd(node_reach, _mm_mul_pd(q.abs_axes[k][j], half[k]));
-          }
-          if (j == 2) along = _mm_sub_pd(along, q.mid);
-          apart = _mm_or_pd(
-              apart, _mm_cmpgt_pd(_mm_andnot_pd(sign, along), _mm_add_pd(q.half[j], node_reach)));
-        }
-        __m128d height = _mm_mul_pd(gap[0], q.up[0]);
-        __m128d extent = _mm_mul_pd(half[0], q.abs_up[0]);
-        for (int k = 1; k < 3; ++k) {
-          height = _mm_add_pd(height, _mm_mul_pd(gap[k], q.up[k]));
-          extent = _mm_add_pd(extent, _mm_mul_pd(half[k], q.abs_up[k]));
-        }
-        // An unused slot's empty box (lo > hi) has NaN centres, which no test rejects: its
-        // lo <= hi fails instead.
-        const __m128d keep = _mm_andnot_pd(apart, _mm_cmple_pd(lo0, hi0));
-        const __m128d value = _mm_add_pd(height, extent);
-        _mm_storeu_pd(top + h,
-                      _mm_or_pd(_mm_and_pd(keep, value), _mm_andnot_pd(keep, _mm_set1_pd(kMiss))));
-      }
+      four_box_tops_sse2(node.bound, bq, top);
 #else
       for (int j = 0; j < kRayWidth; ++j) {
         const double lo[3] = {node.bound[0][0][j], node.bound[0][1][j], node.bound[0][2][j]};

@@ -221,7 +221,7 @@ TEST_CASE("axis rays on the tree's box planes hit what brute force hits, for +0 
   }
 }
 
-TEST_CASE("the tree's slab test, scalar and AVX, gives the written-out test's bits") {
+TEST_CASE("the tree's slab test, scalar, SSE2 and AVX, gives the written-out test's bits") {
   std::mt19937_64 rng(5);
   std::normal_distribution<double> normal;
   std::uniform_real_distribution<double> unit(0, 1);
@@ -261,6 +261,10 @@ TEST_CASE("the tree's slab test, scalar and AVX, gives the written-out test's bi
         bound[1][k][3] = -std::numeric_limits<float>::infinity();
       }
     }
+#ifdef __SSE2__
+    double sse2[4];
+    detail::four_box_tops_sse2(bound, q, sse2);
+#endif
 #ifdef FGRASP_AVX_NODE_TEST
     double avx[4];
     if (detail::cpu_has_avx()) detail::four_box_tops_avx(bound, q, avx);
@@ -291,6 +295,9 @@ TEST_CASE("the tree's slab test, scalar and AVX, gives the written-out test's bi
                      (h[0] * q.abs_up[0] + h[1] * q.abs_up[1] + h[2] * q.abs_up[2]);
       }
       CHECK(detail::box_top(q, lo, hi) == expected);  // bit for bit, -inf included
+#ifdef __SSE2__
+      CHECK(sse2[j] == expected);
+#endif
 #ifdef FGRASP_AVX_NODE_TEST
       if (detail::cpu_has_avx()) CHECK(avx[j] == expected);
 #endif
