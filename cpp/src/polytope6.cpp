@@ -167,6 +167,9 @@ bool Polytope6::reset(const double* points, Index count, const int* simplex, dou
       }
     for (int s = 0; s < 6; ++s) f.nb[s] = owner[s];
     f.alive = true;
+    f.mask = std::uint64_t{1} << 63;
+    if (count < 64)
+      for (int v : f.v) f.mask |= std::uint64_t{1} << v;
     if (!make_plane(f)) return false;
     const int id = allocate();
     facets_[id] = f;
@@ -209,10 +212,16 @@ Polytope6::Insert Polytope6::cone(int p) {
     for (int f : visible_) visible_mark_[f] = 0;
     return Insert::Broken;
   };
-  // Horizon ridges, to size the ridge table (5 new ridges per new facet, each seen twice).
+  // The horizon ridges (f visible, across from v[k] a hidden facet) as codes 8 f + k, listed
+  // without a branch on the marks: which neighbours are hidden is data, and a branch on it
+  // mispredicts. Their count sizes the ridge table (5 new ridges per new facet, each seen twice).
+  horizon_.resize(6 * visible_.size());
   size_t horizon = 0;
   for (int f : visible_)
-    for (int k = 0; k < 6; ++k) horizon += visible_mark_[facets_[f].nb[k]] ? 0 : 1;
+    for (int k = 0; k < 6; ++k) {
+      horizon_[horizon] = 8 * f + k;
+      horizon += visible_mark_[facets_[f].nb[k]] ? 0 : 1;
+    }
   size_t cap = 64;
   while (cap < 12 * horizon) cap *= 2;
   if (table_.size() < cap) {
@@ -229,46 +238,68 @@ Polytope6::Insert Polytope6::cone(int p) {
   new_facets_.clear();
   if (static_cast<int>(facets_.size()) + static_cast<int>(horizon) > kMaxFacets) return fail();
   // New facets take slots that were free before this insertion, so the visible facets stay
-  // readable until the end.
-  for (int f : visible_) {
-    for (int k = 0; k < 6; ++k) {
-      const int g = facets_[f].nb[k];
-      if (visible_mark_[g]) continue;
-      const int id = allocate();  // may move the facets: index them only from here on
-      Facet& nf = facets_[id];
-      const Facet& vis = facets_[f];
-      const Facet& hid = facets_[g];
-      nf.v = vis.v;
-      nf.v[k] = p;
-      nf.nb = vis.nb;
-      nf.nb[k] = g;
-      nf.alive = true;
-      // dist_[g] is p's distance from g, stored by the caller for every facet next to a
-      // visible one (insert: all facets; build_hull: its walk), so not recomputed here.
-      if (!pencil_plane(nf, vis, dist_[f], hid, dist_[g])) return fail();
-      visible_mark_[id] = 0;
-      outside_head_[id] = -1;
-      new_facets_.push_back(id);
-      int pointed = 0;
-      for (int j = 0; j < 6; ++j)
-        if (facets_[g].nb[j] == f) {
-          facets_[g].nb[j] = id;
-          ++pointed;
-        }
-      if (pointed != 1) return fail();
-      std::uint64_t keys[6];
-      if (count_ < 64) {
-        // With fewer than 64 points a ridge is its vertex set as a bit mask (bit 63 marks the
-        // kind of key, so a mask never equals a packed key): no sorting needed.
-        std::uint64_t all = std::uint64_t{1} << 63;
-        for (int v : facets_[id].v) all |= std::uint64_t{1} << v;
-        for (int j = 0; j < 6; ++j) keys[j] = all & ~(std::uint64_t{1} << facets_[id].v[j]);
-      } else {
-        ridge_keys(facets_[id].v, keys);
-      }
-      for (int j = 0; j < 6; ++j)
-        if (j != k && !link(keys[j], 8 * id + j)) return fail();
+  // readable until the end: the free list first, then slots appended at the end, all appended
+  // here at once (one horizon ridge, one new facet) so that no facet moves during the loop.
+  size_t reused = std::min(free_.size(), horizon);
+  int appended = static_cast<int>(facets_.size());
+  if (horizon > reused) {
+    const size_t size = facets_.size() + (horizon - reused);
+    facets_.resize(size);
+    visible_mark_.resize(size, 0);
+    dist_.resize(size, 0.0);
+    outside_head_.resize(size, -1);
+  }
+  for (size_t r = 0; r < horizon; ++r) {  // one new facet per horizon ridge
+    const int f = horizon_[r] >> 3, k = horizon_[r] & 7;
+    const int g = facets_[f].nb[k];
+    int id;
+    if (reused > 0) {
+      id = free_.back();
+      free_.pop_back();
+      --reused;
+    } else {
+      id = appended++;
     }
+    Facet& nf = facets_[id];
+    const Facet& vis = facets_[f];
+    const Facet& hid = facets_[g];
+    nf.v = vis.v;
+    nf.v[k] = p;
+    if (count_ < 64) nf.mask = (vis.mask & ~(std::uint64_t{1} << vis.v[k])) | std::uint64_t{1} << p;
+    nf.nb = vis.nb;
+    nf.nb[k] = g;
+    nf.alive = true;
+    // dist_[g] is p's distance from g, stored by the caller for every facet next to a
+    // visible one (insert: all facets; build_hull: its walk), so not recomputed here.
+    if (!pencil_plane(nf, vis, dist_[f], hid, dist_[g])) return fail();
+    visible_mark_[id] = 0;
+    outside_head_[id] = -1;
+    new_facets_.push_back(id);
+    int pointed = 0, back = 0;  // arithmetic, not branches: `here` is data
+    for (int j = 0; j < 6; ++j) {
+      const int here = facets_[g].nb[j] == f ? 1 : 0;
+      pointed += here;
+      back += here * j;
+    }
+    if (pointed != 1) return fail();
+    facets_[g].nb[back] = id;
+    std::uint64_t keys[6];
+    if (count_ < 64) {
+      // With fewer than 64 points a ridge is its vertex set as a bit mask (bit 63 marks the
+      // kind of key, so a mask never equals a packed key): no sorting needed.
+      const Facet& made = facets_[id];
+      const std::uint64_t all = made.mask;
+      for (int j = 0; j < 6; ++j) keys[j] = all & ~(std::uint64_t{1} << made.v[j]);
+    } else {
+      ridge_keys(facets_[id].v, keys);
+    }
+    bool linked = true;
+#pragma GCC unroll 5
+    for (int t = 0; t < 5; ++t) {
+      const int j = t + (t >= k ? 1 : 0);  // the five new ridges: all but the one opposite p
+      linked &= link(keys[j], 8 * id + j);
+    }
+    if (!linked) return fail();
   }
   // Every new ridge through p must border exactly two new facets.
   if (pending_ != 0) return fail();

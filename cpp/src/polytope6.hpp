@@ -23,7 +23,8 @@ class Polytope6 {
     std::array<int, 6> v;   ///< vertex (point) indices
     std::array<int, 6> nb;  ///< nb[k]: the facet across the ridge opposite v[k]
     double normal[6];
-    double offset;  ///< lambda_f: <normal, x> = offset on the facet
+    double offset;       ///< lambda_f: <normal, x> = offset on the facet
+    std::uint64_t mask;  ///< with fewer than 64 points: bit 63 and a bit per vertex
     bool alive;
   };
   enum class Insert { Added, Inside, Broken };
@@ -48,6 +49,7 @@ class Polytope6 {
   bool plane_through(const std::array<int, 6>& v, Facet& out) const {
     out.v = v;
     out.nb.fill(-1);
+    out.mask = 0;  // not a facet of this polytope: no ridge keys
     out.alive = false;
     return make_plane(out);
   }
@@ -90,6 +92,7 @@ class Polytope6 {
   std::vector<int> visible_;
   std::vector<double> dist_;  // distance of the point being added, per facet
   std::vector<int> new_facets_;
+  std::vector<int> horizon_;  // cone(): the horizon ridges, 8 * visible facet + position
   // Ridge matching: open addressing keyed by the packed ridge, stamped per insertion.
   // One 16-byte slot per entry (key, code and stamp together: one cache line per probe).
   struct Slot {
