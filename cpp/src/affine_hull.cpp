@@ -1,4 +1,5 @@
-// A wrench set at the resolution of the rank band: absent directions and near rows.
+// A wrench set at the resolution of the rank band: absent directions and near rows; the affine
+// weights of points on a hyperplane.
 #include "affine_hull.hpp"
 
 #include <algorithm>
@@ -7,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/QR>
 #include <Eigen/SVD>
 
 namespace fgrasp::detail {
@@ -160,6 +162,52 @@ bool merge_close_rows(const Wrenches& w, double radius, Wrenches& out) {
   Wrenches next;
   for (Index pass = 0; pass < w.rows() && merge_pass(out, radius, next); ++pass) out.swap(next);
   return true;
+}
+
+Eigen::VectorXd affine_weights(const Wrenches& w, const std::vector<Index>& on,
+                               const Vec6& target) {
+  const Index k = static_cast<Index>(on.size());
+  Eigen::Matrix<double, 7, 1> b;
+  b.head<6>() = target;
+  b(6) = 1.0;
+  if (k >= 6 && k <= 64 && target.norm() > 0.0) {
+    // The rows lie on the hyperplane <u, x> = |target| (u = target / |target|: the answering
+    // facet's, or aff W's nearest point's), so with an orthonormal basis B of u's complement the
+    // constraints read B^T W beta = 0, sum_k beta_k = 1: 6 independent equations where the rows
+    // span the hyperplane. Their least-norm solution, from a QR of the k x 6 transpose.
+    const Eigen::HouseholderQR<Vec6> reflect(target);
+    const Eigen::Matrix<double, 6, 6> basis = reflect.householderQ();
+    Eigen::Matrix<double, Eigen::Dynamic, 6, 0, 64, 6> m(k, 6);
+    for (Index c = 0; c < k; ++c) {
+      m.row(c).head<5>() = w.row(on[static_cast<size_t>(c)]) * basis.rightCols<5>();
+      m(c, 5) = 1.0;
+    }
+    const Eigen::HouseholderQR<Eigen::Matrix<double, Eigen::Dynamic, 6, 0, 64, 6>> qr(m);
+    const auto r = qr.matrixQR().topRows<6>();
+    const auto diagonal = r.diagonal().cwiseAbs();
+    if (diagonal.minCoeff() > 1e-12 * diagonal.maxCoeff()) {
+      // beta = Q [y; 0] with R^T y = e_6.
+      Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 64, 1> full =
+          Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 64, 1>::Zero(k);
+      full.head<6>() = r.triangularView<Eigen::Upper>().transpose().solve(Vec6::Unit(5));
+      return qr.householderQ() * full;
+    }
+  }
+  // Up to 64 points on the plane without allocating (facets rarely hold more).
+  Eigen::Matrix<double, 7, Eigen::Dynamic, 0, 7, 64> a(7, k);
+  if (k > 64) {
+    Eigen::MatrixXd big(7, k);
+    for (Index c = 0; c < k; ++c) {
+      big.col(c).head<6>() = w.row(on[static_cast<size_t>(c)]).transpose();
+      big(6, c) = 1.0;
+    }
+    return big.completeOrthogonalDecomposition().solve(b);
+  }
+  for (Index c = 0; c < k; ++c) {
+    a.col(c).head<6>() = w.row(on[static_cast<size_t>(c)]).transpose();
+    a(6, c) = 1.0;
+  }
+  return a.completeOrthogonalDecomposition().solve(b);
 }
 
 }  // namespace fgrasp::detail

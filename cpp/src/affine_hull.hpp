@@ -2,6 +2,8 @@
 // Private to the core: a wrench set at the resolution of the rank band (tolerance.hpp,
 // kRankRelTol): which directions of its affine hull are absent, dist(0, aff W), and which rows
 // stand for one.
+#include <vector>
+
 #include "fgrasp/types.hpp"
 
 namespace fgrasp::detail {
@@ -33,5 +35,13 @@ bool has_close_rows(const Wrenches& w, double radius);
 /// distinct rows was that close (exact duplicates change nothing); `out` is untouched otherwise.
 /// Deterministic; throws only std::bad_alloc.
 bool merge_close_rows(const Wrenches& w, double radius, Wrenches& out);
+
+/// The weights beta of least norm with sum_k beta_k w_{on_k} = target and sum_k beta_k = 1, for
+/// rows `on` of w lying on the hyperplane <u, x> = |target|, u = target / |target| (the facet
+/// through them with lambda a = target, or aff W with target its point nearest the origin): the
+/// gradient's dQ^/dw_k = beta_k a (gradient.hpp). A QR of the reduced 6-equation system where the
+/// rows span that hyperplane, else a complete orthogonal decomposition of the 7 x k system (the
+/// reference the tests hold the first against). Throws only std::bad_alloc.
+Eigen::VectorXd affine_weights(const Wrenches& w, const std::vector<Index>& on, const Vec6& target);
 
 }  // namespace fgrasp::detail

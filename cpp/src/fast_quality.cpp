@@ -35,8 +35,9 @@ QualityResult zero_quality(Solver solver) { return snap_quality(0.0, 1.0, solver
 struct EpaOutcome {
   enum class Kind { Converged, ForceClosed, Broken } kind = Kind::Broken;
   double lambda = 0.0;  // Converged: the certified facet's offset; ForceClosed: a lower bound
-  std::array<int, 6> facet{};   // Converged: the certified facet's vertices (rows of W)
-  double runner_up = HUGE_VAL;  // Converged: least offset of a facet on another hyperplane
+  std::array<int, 6> facet{};      // Converged: the certified facet's vertices (rows of W)
+  std::array<double, 6> normal{};  // Converged: its recomputed hyperplane's unit normal
+  double runner_up = HUGE_VAL;     // Converged: least offset of a facet on another hyperplane
 };
 
 // Facets of one simplicial polytope on one hyperplane (a triangulated non-simplicial facet) have
@@ -94,6 +95,7 @@ EpaOutcome expand(detail::Polytope6& poly, const Wrenches& w, double converge, d
       out.kind = EpaOutcome::Kind::Converged;
       out.lambda = c.offset;
       out.facet = facets[nearest].v;
+      std::copy(c.normal, c.normal + 6, out.normal.begin());
       out.runner_up = runner_up_offset(poly, c.normal);
       return out;
     }
@@ -132,7 +134,7 @@ bool hull_min_offset(detail::Polytope6& poly, const Wrenches& w, const detail::M
       record->kind = WarmStart::Kind::Outside;
       std::copy(s, s + 7, record->simplex.begin());
       record->answer_size = 6;
-      record->answer = record->facet;
+      record->answer = record->facet;  // outside_min_offset also set its hyperplane
     }
     return true;
   }
@@ -154,6 +156,8 @@ bool hull_min_offset(detail::Polytope6& poly, const Wrenches& w, const detail::M
   if (record) {
     record->answer_size = 6;
     record->answer = c.v;
+    std::copy(c.normal, c.normal + 6, record->answer_normal.begin());
+    record->answer_offset = c.offset;
     record->runner_up = runner_up_offset(poly, c.normal);
   }
   return facets > 0;
@@ -307,6 +311,8 @@ std::optional<QualityResult> fast_quality(const Wrenches& w, Want want, const Co
       if (e.kind == EpaOutcome::Kind::Converged) {
         record->answer_size = 6;
         record->answer = e.facet;
+        record->answer_normal = e.normal;
+        record->answer_offset = e.lambda;
         record->runner_up = e.runner_up;
       }
     }

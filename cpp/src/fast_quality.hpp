@@ -34,6 +34,10 @@ struct WarmStart {
   /// certified facet, or the local or full hull's least one. answer_size 0: none recorded.
   int answer_size = 0;
   std::array<int, 6> answer{};
+  /// The answer's hyperplane <answer_normal, x> = answer_offset (|answer_normal| = 1, W beneath
+  /// it) as the certificate computed it, so that the gradient need not solve for it again.
+  std::array<double, 6> answer_normal{};
+  double answer_offset = 0.0;
   /// The least offset of a facet of the answer's polytope on another hyperplane (HUGE_VAL: none
   /// known), so that the gradient can tell where the minimum is attained twice (a kink).
   double runner_up = HUGE_VAL;

@@ -10,6 +10,7 @@
 #include <Eigen/QR>
 #include <Eigen/SVD>
 
+#include "affine_hull.hpp"
 #include "certificates.hpp"
 #include "fast_quality.hpp"
 #include "fgrasp/cone.hpp"
@@ -24,57 +25,6 @@ namespace {
 // Points within this (relative) distance of the answering hyperplane carry its beta: the
 // certificates put a facet's own points within 1e-11 of it, the band is 1e-10.
 constexpr double kOnFacetRel = 1e-10;
-
-// beta of least norm with sum_k beta_k w_k = target and sum_k beta_k = 1 over the rows `on`.
-Eigen::VectorXd affine_weights(const Wrenches& w, const std::vector<Index>& on,
-                               const Vec6& target) {
-  const Index k = static_cast<Index>(on.size());
-  // Up to 64 points on the plane without allocating (facets rarely hold more).
-  Eigen::Matrix<double, 7, Eigen::Dynamic, 0, 7, 64> a(7, k);
-  if (k > 64) {
-    Eigen::MatrixXd big(7, k);
-    for (Index c = 0; c < k; ++c) {
-      big.col(c).head<6>() = w.row(on[static_cast<size_t>(c)]).transpose();
-      big(6, c) = 1.0;
-    }
-    Eigen::Matrix<double, 7, 1> rhs;
-    rhs.head<6>() = target;
-    rhs(6) = 1.0;
-    return big.completeOrthogonalDecomposition().solve(rhs);
-  }
-  for (Index c = 0; c < k; ++c) {
-    a.col(c).head<6>() = w.row(on[static_cast<size_t>(c)]).transpose();
-    a(6, c) = 1.0;
-  }
-  Eigen::Matrix<double, 7, 1> b;
-  b.head<6>() = target;
-  b(6) = 1.0;
-  return a.completeOrthogonalDecomposition().solve(b);
-}
-
-// The hyperplane through six rows, oriented with all of W beneath it: false if they do not span
-// one. lambda is the mean offset of the six.
-bool plane_through(const Wrenches& w, const std::array<int, 6>& rows, Vec6& a, double& lambda) {
-  // The five edges and a zero row: fixed sizes, no allocation; the normal spans the kernel.
-  Eigen::Matrix<double, 6, 6> edges = Eigen::Matrix<double, 6, 6>::Zero();
-  const Vec6 origin = w.row(rows[0]).transpose();
-  for (int k = 1; k < 6; ++k)
-    edges.row(k - 1) = w.row(rows[static_cast<size_t>(k)]) - origin.transpose();
-  const Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>> svd(edges, Eigen::ComputeFullV);
-  const Vec6 sigma = svd.singularValues();
-  if (!(sigma(4) > 1e-12 * std::max(1.0, sigma(0)))) return false;
-  a = svd.matrixV().col(5).normalized();
-  double mean = 0.0;
-  for (int r : rows) mean += w.row(r).dot(a.transpose());
-  mean /= 6.0;
-  const Eigen::VectorXd along = w * a;
-  if (along.maxCoeff() - mean > mean - along.minCoeff()) {
-    a = -a;
-    mean = -mean;
-  }
-  lambda = mean;
-  return true;
-}
 
 // The number of affinely independent constraints the points within `tie` of the hyperplane
 // (a, lambda) put on it, counting a contact's cone (a 2-D polygon, or one point where it has
@@ -132,13 +82,22 @@ bool pair_plane(const Wrenches& w, const ContactLayout& layout, double tie, Vec6
   const Index m = layout.count;
   const int l = layout.edges;
   if (m < 2 || l < 1 || m * l != w.rows()) return false;
-  Wrenches pair(2 * l, 6);
+  Eigen::Matrix<double, Eigen::Dynamic, 6> pair(2 * l, 6);
   for (Index i = 0; i < m; ++i) {
     for (Index j = i + 1; j < m; ++j) {
       pair.topRows(l) = w.middleRows(i * l, l);
       pair.bottomRows(l) = w.middleRows(j * l, l);
-      const Eigen::JacobiSVD<Eigen::MatrixXd> svd(pair, Eigen::ComputeFullV);
-      const Vec6 u = svd.matrixV().col(5);
+      // The pair's wrenches span a 5-D subspace (the rotation about the line through the two
+      // contacts is orthogonal to all of them): its normal is the kernel, from a rank-revealing
+      // QR (R's last pivot is the smallest; back-substitute the leading 5 x 5 block).
+      const Eigen::ColPivHouseholderQR<Eigen::Matrix<double, Eigen::Dynamic, 6>> qr(pair);
+      const Eigen::Matrix<double, Eigen::Dynamic, 6>& r = qr.matrixQR();
+      if (!(std::abs(r(4, 4)) > 0.0)) continue;  // rank below 5: no single hyperplane
+      Vec6 y;
+      y(5) = 1.0;
+      y.head<5>() =
+          r.topLeftCorner<5, 5>().triangularView<Eigen::Upper>().solve(-r.block<5, 1>(0, 5));
+      const Vec6 u = (qr.colsPermutation() * y).normalized();
       const Eigen::VectorXd along = w * u;
       if (along.maxCoeff() <= tie) a = u;
       else if (along.minCoeff() >= -tie) a = -u;
@@ -172,7 +131,7 @@ void flat_gradient(const Wrenches& w, WrenchGradient& g) {
   g.normal = -p.normalized();
   std::vector<Index> all(static_cast<size_t>(w.rows()));
   for (Index k = 0; k < w.rows(); ++k) all[static_cast<size_t>(k)] = k;
-  const Eigen::VectorXd beta = affine_weights(w, all, p);
+  const Eigen::VectorXd beta = detail::affine_weights(w, all, p);
   for (Index k = 0; k < w.rows(); ++k) g.d_wrenches.row(k) = beta(k) * g.normal.transpose();
 }
 
@@ -200,10 +159,14 @@ WrenchGradient wrench_gradient(const Wrenches& w, Method method, const ContactLa
   double lambda = 0.0;
   double runner_up = HUGE_VAL;
   bool known = false;
-  if (q.signed_quality != 0.0 && record.answer_size == 6 &&
-      plane_through(w, record.answer, a, lambda) && std::abs(lambda - q.signed_quality) <= tie) {
-    known = true;
-    runner_up = record.runner_up;
+  if (q.signed_quality != 0.0 && record.answer_size == 6) {
+    // The certificate's own hyperplane through the answer's six rows (canonical_plane).
+    a = Eigen::Map<const Vec6>(record.answer_normal.data());
+    lambda = record.answer_offset;
+    if (std::abs(lambda - q.signed_quality) <= tie) {
+      known = true;
+      runner_up = record.runner_up;
+    }
   }
   if (q.signed_quality == 0.0) {
     // The Q^ = 0 plateau: derivative 0; the normal of a supporting hyperplane through the origin.
@@ -228,7 +191,7 @@ WrenchGradient wrench_gradient(const Wrenches& w, Method method, const ContactLa
   std::vector<Index> on;
   for (Index k = 0; k < w.rows(); ++k)
     if (std::abs(w.row(k).dot(a.transpose()) - lambda) <= kOnFacetRel * scale) on.push_back(k);
-  const Eigen::VectorXd beta = affine_weights(w, on, lambda * a);
+  const Eigen::VectorXd beta = detail::affine_weights(w, on, lambda * a);
   for (size_t k = 0; k < on.size(); ++k)
     g.d_wrenches.row(on[k]) = beta(static_cast<Index>(k)) * a.transpose();
   g.kink = runner_up - lambda <= tie || overdetermined(w, a, lambda, tie, layout, contact_rows);

@@ -288,8 +288,13 @@ bool outside_min_offset(Polytope6& poly, const Wrenches& w, const Vec6& x, doubl
     if (!certified_facet(poly, w, verts, check, thin, upper, deepest)) return false;
   }
   const double bound = upper.offset;
+  const auto record_plane = [&](const Polytope6::Facet& plane) {
+    std::copy(plane.normal, plane.normal + 6, record->answer_normal.begin());
+    record->answer_offset = plane.offset;
+  };
   if (record) {
     record->facet = verts;
+    record_plane(upper);
     record->cones.assign(static_cast<size_t>(n), WarmStart::Cone{});
   }
   if (bound <= -nx + check) {  // the facet through the nearest point: Q^ = -dist(0, conv W)
@@ -359,8 +364,10 @@ bool outside_min_offset(Polytope6& poly, const Wrenches& w, const Vec6& x, doubl
       lower = c;
     }
   }
-  if (best >= 0 && record)
+  if (best >= 0 && record) {
     for (int k = 0; k < 6; ++k) record->facet[k] = index[static_cast<size_t>(lower.v[k])];
+    record_plane(lower);
+  }
   if (record)
     record->runner_up =
         runner_up(poly, w, upper, best >= 0 ? lower : upper, q + 1e3 * check, check);

@@ -6,6 +6,8 @@
 #include <random>
 #include <vector>
 
+#include <Eigen/QR>
+
 #include "affine_hull.hpp"
 #include "exact_hull.hpp"
 #include "fgrasp/cone.hpp"
@@ -625,4 +627,53 @@ TEST_CASE("a grasp whose merges cycle in qhull ends within the merge budget with
   for (Method method : {Method::Auto, Method::Fast})
     CHECK(evaluate(w, method, Want::Signed, layout).signed_quality ==
           Approx(ref.signed_quality).margin(1e-9));
+}
+
+TEST_CASE("affine weights on a hyperplane: the reduced QR gives the decomposition's least norm") {
+  // Points on <u, x> = lambda spanning it (6, 7, 11 and 16 of them: simplex facets and facets
+  // holding whole cones), or only a 4-D part of it (the fallback), at offsets of both signs and
+  // near 0. The reference: the complete orthogonal decomposition of the full 7 x k system.
+  std::mt19937_64 rng(29);
+  std::normal_distribution<double> normal;
+  int compared = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const Index k = std::vector<Index>{6, 7, 11, 16}[static_cast<size_t>(trial % 4)];
+    const double lambda =
+        std::vector<double>{1.3, -0.4, 1e-4, -2e-3}[static_cast<size_t>(trial / 4 % 4)];
+    const bool spanning = trial % 5 != 0;
+    Vec6 u;
+    for (int c = 0; c < 6; ++c) u(c) = normal(rng);
+    u.normalize();
+    // An orthonormal basis of u's complement (the first `span` directions are used).
+    Eigen::Matrix<double, 6, 6> frame = Eigen::Matrix<double, 6, 6>::Identity();
+    frame.col(0) = u;
+    const Eigen::HouseholderQR<Eigen::Matrix<double, 6, 6>> qr(frame);
+    const Eigen::Matrix<double, 6, 6> q = qr.householderQ();
+    const int span = spanning ? 5 : 4;
+    Wrenches w(k + 2, 6);
+    for (Index r = 0; r < w.rows(); ++r) {
+      Vec6 x = lambda * u;
+      for (int d = 1; d <= span; ++d) x += normal(rng) * q.col(d);
+      w.row(r) = x.transpose();
+    }
+    std::vector<Index> on;
+    for (Index r = 1; r <= k; ++r) on.push_back(r);  // not all rows: the indices matter
+    const Vec6 target = lambda * u;
+    const Eigen::VectorXd beta = detail::affine_weights(w, on, target);
+    Eigen::MatrixXd a(7, k);
+    for (Index c = 0; c < k; ++c) {
+      a.col(c).head<6>() = w.row(on[static_cast<size_t>(c)]).transpose();
+      a(6, c) = 1.0;
+    }
+    Eigen::Matrix<double, 7, 1> b;
+    b << target, 1.0;
+    const Eigen::VectorXd reference = a.completeOrthogonalDecomposition().solve(b);
+    REQUIRE(beta.size() == k);
+    CHECK((beta - reference).norm() <= 1e-9 * (1.0 + reference.norm()));
+    if (spanning) {
+      CHECK((a * beta - b).norm() <= 1e-9 * (1.0 + b.norm()));
+      ++compared;
+    }
+  }
+  CHECK(compared == 320);
 }
