@@ -229,6 +229,47 @@ def test_unresisted_wrench_against_the_hull_facets():
     assert checked > 100
 
 
+def test_plateau_normal_is_a_pair_hyperplane_found_again_by_svd():
+    # Grasps on the Q^ = 0 plateau by construction: a pair whose normals face each other (its
+    # forces can cancel) and a third cone leaning off the pair's plane. The unresisted wrench
+    # there is the pair hyperplane's normal, which the core takes from a QR; the reference is
+    # numpy's SVD kernel of each pair's 2 l wrenches.
+    rng = np.random.default_rng(23)
+    k = 300
+    c = rng.normal(size=(k, 3, 3))
+    c /= np.linalg.norm(c, axis=2, keepdims=True)
+    a = np.cross(c[:, 1] - c[:, 0], c[:, 2] - c[:, 0])
+    a /= np.linalg.norm(a, axis=1, keepdims=True)
+    n = np.empty_like(c)
+    n[:, 0] = c[:, 1] - c[:, 0] + 0.1 * rng.normal(size=(k, 3))
+    n[:, 1] = c[:, 0] - c[:, 1] + 0.1 * rng.normal(size=(k, 3))
+    n[:, 2] = -c[:, 2] + 2.0 * a
+    mu = rng.uniform(0.1, 0.4, size=k)
+    z = 0.2 * rng.normal(size=(k, 3))
+    t = rng.normal(size=c.shape)
+    q = _signed(c, n, t, z, mu, SCALE)
+    d = fgrasp.unresisted_wrench(c, n, mu, edges=EDGES, center=z, tangents=t, torque_scale=SCALE)
+    plateau = np.flatnonzero(q == 0.0)
+    assert len(plateau) > 150
+    for i in plateau:
+        w = fgrasp.wrenches(
+            c[i], n[i], mu[i], edges=EDGES, center=z[i], tangents=t[i], torque_scale=SCALE
+        )
+        u = -d[i]
+        assert (w @ u).max() < 1e-9  # a supporting hyperplane through the origin
+        pairs = [(0, 1), (0, 2), (1, 2)]
+        along = [
+            abs(
+                np.linalg.svd(
+                    np.vstack([w[p * EDGES : (p + 1) * EDGES], w[r * EDGES : (r + 1) * EDGES]])
+                )[2][-1]
+                @ u
+            )
+            for p, r in pairs
+        ]
+        assert max(along) > 1.0 - 1e-9
+
+
 def test_bad_input_names_the_argument():
     c = np.eye(3)
     with pytest.raises(ValueError, match="^mu:"):
