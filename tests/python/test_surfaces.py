@@ -546,6 +546,19 @@ def test_exact_frame_derivatives_are_the_limit_of_fourth_order_differences(name)
     np.testing.assert_allclose(fd[2], dt, atol=1e-5 * np.abs(dt).max())
 
 
+@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("second", [True, False])
+def test_frame_and_derivatives_are_the_two_calls_bit_for_bit(name, second):
+    """The synthesis gradients take the frame and its derivatives from one call; they are the
+    arrays of `contact_frame` and `frame_derivatives` to the last bit, with and without second
+    derivatives, so ascent trajectories do not depend on which one a caller uses."""
+    s = SURFACES[name] if second else dataclasses.replace(SURFACES[name], second_derivatives=None)
+    uv = _random_uv(np.random.default_rng(8), 300).reshape(100, 3, 2)
+    frame, derivatives = s.frame_and_derivatives(uv)
+    for got, want in zip(frame + derivatives, s.contact_frame(uv) + s.frame_derivatives(uv)):
+        assert got.shape == want.shape and np.array_equal(got, want)
+
+
 def test_second_derivatives_errors_name_the_argument():
     shape = dict(derivatives=lambda u, t: (1.0 + 0.0 * u, 0.0 * u, 0.0 * u))
     bad = Surface(

@@ -291,16 +291,31 @@ class Surface(ParameterDomain):
             d_tangents[..., k, :] = (t_plus - t_minus) / (2.0 * FRAME_STEP)
         return d_points, d_normals, d_tangents
 
+    def frame_and_derivatives(self, uv: npt.ArrayLike) -> tuple[tuple, tuple]:
+        """`contact_frame` and `frame_derivatives` together: ``((points, normals, tangents),
+        (d_points, d_normals, d_tangents))``, the same arrays as the two calls, from one
+        evaluation of the radius function's derivatives (what the exact gradients of synthesis
+        need at every step)."""
+        uv = np.asarray(uv, dtype=float)
+        if self.second_derivatives is None:
+            return self.contact_frame(uv), self.frame_derivatives(uv)
+        return self._exact_frame(uv)
+
     def _exact_frame_derivatives(self, uv: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """`frame_derivatives` from the second derivatives of c: with N = t_u × t_θ and
-        n = ±N / |N|, dn = ±(dN - N̂ <N̂, dN>) / |N|, dN = dt_u × t_θ + t_u × dt_θ; with
-        r = t_θ - <t_θ, n> n and t = r / |r|, dt = (dr - t <t, dr>) / |r|."""
+        return self._exact_frame(uv)[1]
+
+    def _exact_frame(self, uv: FloatArray) -> tuple[tuple, tuple]:
+        """The frame and its derivatives from the second derivatives of c: with N = t_u × t_θ
+        and n = ±N / |N|, dn = ±(dN - N̂ <N̂, dN>) / |N|, dN = dt_u × t_θ + t_u × dt_θ; with
+        r = t_θ - <t_θ, n> n and t = r / |r|, dt = (dr - t <t, dr>) / |r|. The frame itself is
+        rounded as `contact_frame` rounds it."""
         u, th = _split_uv(uv)
         f, fu, ft = self._derivatives(u, th)
         fuu, fut, ftt = self._second(u, th)
         c, s = np.cos(th), np.sin(th)
         zero = np.zeros_like(f)
         h = self.b - self.a
+        point = np.stack([f * c, f * s, self.a + u * h], axis=-1)
         t_u = np.stack([fu * c, fu * s, np.full_like(f, h)], axis=-1)
         t_th = np.stack([ft * c - f * s, ft * s + f * c, zero], axis=-1)
         # d/du and d/dθ of t_u and t_θ (∂_θ t_u = ∂_u t_θ).
@@ -309,6 +324,8 @@ class Surface(ParameterDomain):
         t_tt = np.stack([(ftt - f) * c - 2.0 * ft * s, (ftt - f) * s + 2.0 * ft * c, zero], axis=-1)
         big_n = np.cross(t_u, t_th)
         length = np.linalg.norm(big_n, axis=-1, keepdims=True)
+        frame_normal = big_n * (np.sign(h) / length)  # as _inward_normal
+        frame = (point, frame_normal, self._unit_tangent(t_th, frame_normal))
         unit = big_n / length
         n = unit * np.sign(h)
         r = t_th - np.sum(t_th * n, axis=-1, keepdims=True) * n
@@ -326,11 +343,12 @@ class Surface(ParameterDomain):
             dr = dt_th - d_along * n - along * dn
             d_tangents.append((dr - t * np.sum(t * dr, axis=-1, keepdims=True)) / r_len)
             d_normals.append(dn)
-        return (
+        derivatives = (
             np.stack([t_u, t_th], axis=-2),
             np.stack(d_normals, axis=-2),
             np.stack(d_tangents, axis=-2),
         )
+        return frame, derivatives
 
     def _second(self, u: FloatArray, th: FloatArray) -> tuple[FloatArray, ...]:
         try:

@@ -27,6 +27,7 @@ __all__ = [
     "stencil",
     "check_coordinates",
     "frame_derivatives",
+    "frame_with_derivatives",
     "to_local",
 ]
 
@@ -212,13 +213,26 @@ def frame_differences(surface: ContactSurface, x: np.ndarray, h: float = FRAME_S
     return tuple(out)
 
 
-def to_local(surface: ContactSurface, x: np.ndarray, d_points, d_normals, d_tangents) -> np.ndarray:
+def frame_with_derivatives(surface: ContactSurface, x: np.ndarray) -> tuple[tuple, tuple]:
+    """``(contact_frame(x), frame_derivatives(x))`` of ``surface``: from its own
+    ``frame_and_derivatives(x)`` where it has one (the parametric surfaces: one evaluation of
+    the radius function's derivatives for both), else the two calls."""
+    both = getattr(surface, "frame_and_derivatives", None)
+    if both is not None:
+        return both(x)
+    return surface.contact_frame(x), frame_derivatives(surface, x)
+
+
+def to_local(
+    surface: ContactSurface, x: np.ndarray, d_points, d_normals, d_tangents, derivatives=None
+) -> np.ndarray:
     """The chain rule from the grasp to local tangent coordinates: ``(..., 2)``.
 
     ``d_points``, ``d_normals``, ``d_tangents`` ``(..., 3)`` are derivatives of an objective with
-    respect to the contact points, normals and cone tangents of `contact_frame` at ``x``.
+    respect to the contact points, normals and cone tangents of `contact_frame` at ``x``;
+    ``derivatives`` is `frame_derivatives` at ``x`` where the caller has it already.
     """
-    dp, dn, dt = frame_derivatives(surface, x)
+    dp, dn, dt = frame_derivatives(surface, x) if derivatives is None else derivatives
     return (
         np.einsum("...c,...kc->...k", d_points, dp)
         + np.einsum("...c,...kc->...k", d_normals, dn)

@@ -22,7 +22,7 @@ from fgrasp.gradient import phi_gradient, quality_gradient
 from fgrasp.options import QualityOptions
 from fgrasp.quality import evaluate
 from fgrasp.sensitivity import ALGORITHMS, phi_of
-from fgrasp.synthesis.gradients import check_coordinates, to_local
+from fgrasp.synthesis.gradients import check_coordinates, frame_with_derivatives, to_local
 
 __all__ = ["F_mu", "H", "SignedQuality", "PhiObjective", "grasps_at"]
 
@@ -73,7 +73,7 @@ class SignedQuality:
         ``(K, m, 2)``: one quality evaluation per grasp (`fgrasp.quality_gradient`), by the
         chain rule through the surface's contact frame (`frame_derivatives`)."""
         x = self.surface.canonical(coords)
-        points, normals, tangents = self.surface.contact_frame(x)
+        (points, normals, tangents), frame_d = frame_with_derivatives(self.surface, x)
         g = quality_gradient(
             points,
             normals,
@@ -86,7 +86,7 @@ class SignedQuality:
             threads=self.threads,
             **_contact_keywords(self.options),
         )
-        grad = to_local(self.surface, x, g.contacts, g.normals, g.tangents)
+        grad = to_local(self.surface, x, g.contacts, g.normals, g.tangents, frame_d)
         return np.atleast_1d(g.value), grad
 
 
@@ -111,14 +111,15 @@ class PhiObjective:
     def value_and_gradient(self, coords: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``Phi`` ``(K,)`` and its gradient ``(K, m, 2)`` in local tangent coordinates."""
         x = self.surface.canonical(coords)
-        points, normals, tangents = self.surface.contact_frame(x)
+        (points, normals, tangents), frame_d = frame_with_derivatives(self.surface, x)
         g = phi_gradient(
             points, normals, self.mu, self.a, self.b, self.n,
             edges=self.options.edges, center=self.surface.center_of_mass,
             torque_scale=self.options.torque_scale, tangents=tangents,
             method=self.options.method, threads=self.threads, **_contact_keywords(self.options),
         )  # fmt: skip
-        return np.atleast_1d(g.value), to_local(self.surface, x, g.contacts, g.normals, g.tangents)
+        grad = to_local(self.surface, x, g.contacts, g.normals, g.tangents, frame_d)
+        return np.atleast_1d(g.value), grad
 
 
 def F_mu(
