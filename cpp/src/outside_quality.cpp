@@ -105,6 +105,15 @@ bool excluded(const Wrenches& w, Index i, const Vec6& x, double radius, WarmStar
   thread_local std::vector<char> banned;
   banned.assign(static_cast<size_t>(n) + 1, 0);
   banned[static_cast<size_t>(i)] = 1;
+  // The generators and their lengths, once: the search below scans them on every outer step.
+  thread_local std::vector<Vec6> gens;
+  thread_local std::vector<double> lengths;
+  gens.resize(static_cast<size_t>(n) + 1);
+  lengths.resize(static_cast<size_t>(n) + 1);
+  for (Index k = 0; k <= n; ++k) {
+    gens[static_cast<size_t>(k)] = gen(k);
+    lengths[static_cast<size_t>(k)] = gens[static_cast<size_t>(k)].norm();
+  }
   int active[6];
   double lam[6];
   Vec6 d[6];
@@ -115,11 +124,11 @@ bool excluded(const Wrenches& w, Index i, const Vec6& x, double radius, WarmStar
     Index best = -1;
     double slope = -1e-12 * y.norm();
     for (Index k = 0; k <= n; ++k) {
-      if (banned[static_cast<size_t>(k)]) continue;
-      const Vec6 g = gen(k);
-      const double gn = g.norm();
+      const size_t uk = static_cast<size_t>(k);
+      if (banned[uk]) continue;
+      const double gn = lengths[uk];
       if (!(gn > 0.0)) continue;
-      const double s = g.dot(y) / gn;
+      const double s = gens[uk].dot(y) / gn;
       if (s < slope) {
         slope = s;
         best = k;
@@ -127,7 +136,7 @@ bool excluded(const Wrenches& w, Index i, const Vec6& x, double radius, WarmStar
     }
     if (best < 0 || size == 6) return false;  // y is (numerically) the nearest point of the cone
     active[size] = static_cast<int>(best);
-    d[size] = gen(best);
+    d[size] = gens[static_cast<size_t>(best)];
     lam[size] = 0.0;
     banned[static_cast<size_t>(best)] = 1;  // in the active set, or given up on
     ++size;
