@@ -167,9 +167,6 @@ bool merge_close_rows(const Wrenches& w, double radius, Wrenches& out) {
 Eigen::VectorXd affine_weights(const Wrenches& w, const std::vector<Index>& on,
                                const Vec6& target) {
   const Index k = static_cast<Index>(on.size());
-  Eigen::Matrix<double, 7, 1> b;
-  b.head<6>() = target;
-  b(6) = 1.0;
   if (k >= 6 && k <= 64 && target.norm() > 0.0) {
     // The rows lie on the hyperplane <u, x> = |target| (u = target / |target|: the answering
     // facet's, or aff W's nearest point's), so with an orthonormal basis B of u's complement the
@@ -193,21 +190,20 @@ Eigen::VectorXd affine_weights(const Wrenches& w, const std::vector<Index>& on,
       return qr.householderQ() * full;
     }
   }
-  // Up to 64 points on the plane without allocating (facets rarely hold more).
-  Eigen::Matrix<double, 7, Eigen::Dynamic, 0, 7, 64> a(7, k);
-  if (k > 64) {
-    Eigen::MatrixXd big(7, k);
+  // The 7 x k system [w_on^T; 1^T] beta = [target; 1]: up to 64 points without allocating
+  // (facets rarely hold more).
+  Eigen::Matrix<double, 7, 1> b;
+  b.head<6>() = target;
+  b(6) = 1.0;
+  const auto solve = [&](auto&& a) -> Eigen::VectorXd {
     for (Index c = 0; c < k; ++c) {
-      big.col(c).head<6>() = w.row(on[static_cast<size_t>(c)]).transpose();
-      big(6, c) = 1.0;
+      a.col(c).template head<6>() = w.row(on[static_cast<size_t>(c)]).transpose();
+      a(6, c) = 1.0;
     }
-    return big.completeOrthogonalDecomposition().solve(b);
-  }
-  for (Index c = 0; c < k; ++c) {
-    a.col(c).head<6>() = w.row(on[static_cast<size_t>(c)]).transpose();
-    a(6, c) = 1.0;
-  }
-  return a.completeOrthogonalDecomposition().solve(b);
+    return a.completeOrthogonalDecomposition().solve(b);
+  };
+  if (k > 64) return solve(Eigen::MatrixXd(7, k));
+  return solve(Eigen::Matrix<double, 7, Eigen::Dynamic, 0, 7, 64>(7, k));
 }
 
 }  // namespace fgrasp::detail

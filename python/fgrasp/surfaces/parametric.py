@@ -277,7 +277,7 @@ class Surface(ParameterDomain):
         """
         uv = np.asarray(uv, dtype=float)
         if self.second_derivatives is not None:
-            return self._exact_frame_derivatives(uv)
+            return self._exact_frame(uv)[1]
         _, t_u, t_th = self._frame(uv)
         d_points = np.stack([t_u, t_th], axis=-2)
         d_normals = np.empty_like(d_points)
@@ -300,9 +300,6 @@ class Surface(ParameterDomain):
         if self.second_derivatives is None:
             return self.contact_frame(uv), self.frame_derivatives(uv)
         return self._exact_frame(uv)
-
-    def _exact_frame_derivatives(self, uv: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        return self._exact_frame(uv)[1]
 
     def _exact_frame(self, uv: FloatArray) -> tuple[tuple, tuple]:
         """The frame and its derivatives from the second derivatives of c: with N = t_u × t_θ
